@@ -1,0 +1,7 @@
+#pragma once
+// One function per subcommand; each returns the process exit code (0 ok, 1 bad input or failed
+// stage, 2 usage error is thrown as UsageError).
+namespace hexmag::cli {
+int cmd_info(int argc, char** argv);
+int cmd_quality(int argc, char** argv);
+}  // namespace hexmag::cli

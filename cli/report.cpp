@@ -1,0 +1,100 @@
+#include "report.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+namespace hexmag::cli {
+
+nlohmann::json to_json(const QualityReport& r) {
+  nlohmann::json j;
+  j["hex_count"] = r.hex_count;
+  j["vertex_count"] = r.vertex_count;
+  j["min_scaled_jacobian"] = r.min_scaled_jacobian;
+  j["avg_scaled_jacobian"] = r.avg_scaled_jacobian;
+  j["inverted_count"] = r.inverted_count;
+  j["scaled_jacobian_histogram"] = r.sj_histogram;
+  j["singular_edges_interior"] = r.singular_edges_interior;
+  j["singular_edges_boundary"] = r.singular_edges_boundary;
+  nlohmann::json iv = nlohmann::json::object(), bv = nlohmann::json::object();
+  for (auto [v, n] : r.interior_valence) iv[std::to_string(v)] = n;
+  for (auto [v, n] : r.boundary_valence) bv[std::to_string(v)] = n;
+  j["singular_valence_interior"] = iv;
+  j["singular_valence_boundary"] = bv;
+  j["singular_curves"] = r.singular_curves;
+  j["base_complex_components"] = r.base_complex_components;
+  j["nonmanifold_faces"] = r.nonmanifold_faces;
+  j["volume"] = r.volume;
+  j["edge_length"] = {{"min", r.edge_min}, {"avg", r.edge_avg}, {"max", r.edge_max}};
+  j["bbox_diag"] = r.bbox_diag;
+  if (r.has_hausdorff) {
+    j["hausdorff_permille"] = r.hausdorff_permille;
+    j["hausdorff_mesh_to_ref_permille"] = r.hausdorff_mesh_to_ref;
+    j["hausdorff_ref_to_mesh_permille"] = r.hausdorff_ref_to_mesh;
+  }
+  return j;
+}
+
+nlohmann::json to_json(const SurfaceReport& r) {
+  return {{"vertices", r.vertices},
+          {"faces", r.faces},
+          {"unreferenced_vertices", r.unreferenced_vertices},
+          {"nonfinite_vertices", r.nonfinite_vertices},
+          {"degenerate_faces", r.degenerate_faces},
+          {"border_edges", r.border_edges},
+          {"nonmanifold_edges", r.nonmanifold_edges},
+          {"nonmanifold_vertices", r.nonmanifold_vertices},
+          {"components", r.components},
+          {"self_intersecting_pairs", r.self_intersecting_pairs},
+          {"flipped_faces", r.flipped_faces},
+          {"area", r.area},
+          {"volume", r.volume},
+          {"bbox_diag", r.bbox_diag}};
+}
+
+nlohmann::json to_json(const std::vector<StageStats>& stages) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : stages) {
+    nlohmann::json j{{"name", s.name}, {"seconds", s.seconds}};
+    nlohmann::json f = nlohmann::json::object();
+    for (const auto& [k, v] : s.figures) f[k] = v;
+    j["sizes"] = f;
+    j["warnings"] = s.warnings;
+    a.push_back(j);
+  }
+  return a;
+}
+
+Status write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  if (!out) return Status::error(path + ": cannot open for writing");
+  out << j.dump(2) << "\n";
+  out.close();
+  if (!out) return Status::error(path + ": write error");
+  return {};
+}
+
+std::string format_stage_table(const std::vector<StageStats>& stages) {
+  std::string out = "  stage            seconds  figures\n";
+  char buf[512];
+  for (const auto& s : stages) {
+    std::string figs;
+    for (const auto& [k, v] : s.figures) {
+      char b[96];
+      std::snprintf(b, sizeof b, "%s%s %.6g", figs.empty() ? "" : ", ", k.c_str(), v);
+      figs += b;
+    }
+    std::snprintf(buf, sizeof buf, "  %-16s %7.3f  %s\n", s.name.c_str(), s.seconds, figs.c_str());
+    out += buf;
+  }
+  for (const auto& s : stages)
+    for (const auto& w : s.warnings) out += "  warning: " + w + "\n";
+  return out;
+}
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+double seconds_since(double t0) { return now_seconds() - t0; }
+
+}  // namespace hexmag::cli

@@ -1,0 +1,22 @@
+# hexmag_types: the mesh types and the Eigen-only helpers every module may use (fem included).
+add_library(hexmag_types STATIC src/hex_topology.cpp)
+target_include_directories(hexmag_types PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hexmag_types PUBLIC Eigen3::Eigen)
+
+# CGAL, OpenMesh and TetGen headers appear only in src/adapters/*.cpp.
+add_library(hexmag_adapters STATIC
+  src/adapters/openmesh_read.cpp
+  src/adapters/cgal_self_intersect.cpp)
+target_include_directories(hexmag_adapters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hexmag_adapters PRIVATE hexmag_types OpenMeshCore CGAL::CGAL)
+
+add_library(hexmag_mesher STATIC
+  src/text_io.cpp
+  src/io_hex.cpp
+  src/io_surface.cpp
+  src/io_ply.cpp
+  src/surface_check.cpp
+  src/aabb.cpp
+  src/quality.cpp)
+target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)

@@ -1,0 +1,76 @@
+#pragma once
+/// @file quality.h
+/// The hex-mesh quality report: scaled Jacobian, singularities, base complex, Hausdorff distance,
+/// sizes.  These are the paper's Table 1 columns (Xu et al. 2017) and HexaLab's vocabulary.
+#include <map>
+#include <vector>
+
+#include "hexmag/status.h"
+#include "hexmag/types.h"
+
+namespace hexmag {
+
+/// Scaled Jacobian of one hexahedron, Verdict's v_hex_scaled_jacobian (SAND2007-2853, 6.9): the
+/// smallest of the 9 determinants of normalized edge triples, one at each corner (the three edges
+/// leaving it in right-handed order) and one of the three principal axes at the centre.  1 for a
+/// cube, <= 0 for an inverted or degenerate element; a corner with a zero-length edge counts 0.
+/// @param[in] X  8 x 3 corner positions in VTK order
+double hex_scaled_jacobian(const Eigen::Matrix<double, 8, 3>& X);
+
+/// Per-element scaled Jacobian.  @return #H values
+Eigen::VectorXd scaled_jacobian(const HexMesh& mesh);
+
+struct QualityParams {
+  int histogram_bins = 10;            ///< bins of the scaled-Jacobian histogram over [-1, 1]
+  double hausdorff_spacing_rel = 2e-3;  ///< sample spacing / reference bbox diagonal
+};
+
+struct QualityReport {
+  long long hex_count = 0, vertex_count = 0;
+  double min_scaled_jacobian = 0, avg_scaled_jacobian = 0;
+  long long inverted_count = 0;           ///< elements with scaled Jacobian <= 0
+  std::vector<long long> sj_histogram;    ///< counts over histogram_bins equal bins of [-1, 1]
+  long long singular_edges_interior = 0;  ///< interior edges of valence != 4
+  /// boundary edges of valence != 2.  As in HexaLab and the literature this counts feature edges
+  /// too: a structured box has its 12 box edges (valence 1) here.  The dihedral angle is no
+  /// guide on organic meshes, whose regular boundary edges spread over 100-260 degrees.
+  long long singular_edges_boundary = 0;
+  std::map<int, long long> interior_valence;  ///< valence -> count, singular interior edges
+  std::map<int, long long> boundary_valence;  ///< valence -> count, singular boundary edges
+  long long singular_curves = 0;      ///< maximal non-branching chains of equal-valence singular edges
+  /// hex groups bounded by the boundary and by the separatrix sheets traced from every singular
+  /// edge across regular edges (Gao et al. 2015, the paper's #Com)
+  long long base_complex_components = 0;
+  long long nonmanifold_faces = 0;        ///< faces shared by more than 2 hexes (broken mesh)
+  double volume = 0;                      ///< sum of element volumes (2x2x2 Gauss rule)
+  double edge_min = 0, edge_avg = 0, edge_max = 0;
+  double bbox_diag = 0;
+  bool has_hausdorff = false;
+  double hausdorff_permille = 0;       ///< max of both directions, per mille of reference diag
+  double hausdorff_mesh_to_ref = 0;    ///< per mille
+  double hausdorff_ref_to_mesh = 0;    ///< per mille
+};
+
+/// Measure a hex mesh.
+/// @param[in] mesh       #V x 3, #H x 8 (VTK order)
+/// @param[in] reference  nullptr, or the surface the mesh should fit (for the Hausdorff distance)
+/// @return error if the mesh is empty or has an index out of range
+Status quality_report(const HexMesh& mesh, const TriMesh* reference, const QualityParams& params,
+                      QualityReport& report);
+
+/// Two-sided Hausdorff distance between triangle surfaces, by sampling each at the given spacing
+/// (vertices, edges and interior points) and querying the other exactly (AABB tree).
+/// @return {a -> b, b -> a} in absolute units
+std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing);
+
+/// Boundary of a hex mesh as triangles: each boundary quad becomes 4 triangles around its centre,
+/// which follows the bilinear face more closely than either diagonal split and does not depend
+/// on a choice of diagonal.
+/// @return (#V + #Q) x 3 (the mesh's vertices, then one centre per boundary quad), 4 #Q x 3
+///         triangles, outward
+TriMesh hex_boundary_surface(const HexMesh& mesh);
+
+/// The report as an aligned text table, one figure a line.
+std::string format_quality_table(const QualityReport& r);
+
+}  // namespace hexmag

@@ -1,0 +1,99 @@
+#include "hexmag/hex_topology.h"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace hexmag {
+
+const std::array<std::array<int, 4>, 6> kHexFaces = {{
+    {0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}};
+
+const std::array<std::array<int, 2>, 12> kHexEdges = {{
+    {0, 1}, {3, 2}, {4, 5}, {7, 6},   // along x
+    {0, 3}, {1, 2}, {4, 7}, {5, 6},   // along y
+    {0, 4}, {1, 5}, {2, 6}, {3, 7}}};  // along z
+
+const std::array<std::array<int, 3>, 8> kHexCornerNeighbors = {{
+    {1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}}};
+
+const std::array<std::array<int, 2>, 12> kHexEdgeFaces = {{
+    {0, 2}, {0, 4}, {1, 2}, {1, 4}, {0, 5}, {0, 3}, {1, 5}, {1, 3}, {2, 5}, {2, 3}, {3, 4}, {4, 5}}};
+
+HexTopology hex_topology(const HexMesh& mesh) {
+  HexTopology t;
+  const int nh = static_cast<int>(mesh.H.rows());
+  const int nv = static_cast<int>(mesh.V.rows());
+
+  // Faces: sort (sorted key, hex, local face) records and group equal keys.
+  struct FaceRec {
+    std::array<int, 4> key;
+    int hex, local;
+  };
+  std::vector<FaceRec> fr;
+  fr.reserve(static_cast<size_t>(nh) * 6);
+  for (int h = 0; h < nh; ++h)
+    for (int f = 0; f < 6; ++f) {
+      FaceRec r;
+      for (int k = 0; k < 4; ++k) r.key[k] = mesh.H(h, kHexFaces[f][k]);
+      std::sort(r.key.begin(), r.key.end());
+      r.hex = h;
+      r.local = f;
+      fr.push_back(r);
+    }
+  std::sort(fr.begin(), fr.end(), [](const FaceRec& a, const FaceRec& b) {
+    return a.key != b.key ? a.key < b.key : a.hex < b.hex;
+  });
+  t.hex_faces.assign(nh, {-1, -1, -1, -1, -1, -1});
+  for (size_t i = 0; i < fr.size();) {
+    size_t j = i;
+    while (j < fr.size() && fr[j].key == fr[i].key) ++j;
+    const int q = static_cast<int>(t.faces.size());
+    std::array<int, 4> verts;
+    for (int k = 0; k < 4; ++k) verts[k] = mesh.H(fr[i].hex, kHexFaces[fr[i].local][k]);
+    t.faces.push_back(verts);
+    t.face_hex.push_back({fr[i].hex, j - i >= 2 ? fr[i + 1].hex : -1});
+    if (j - i > 2) t.nonmanifold_faces.push_back(q);
+    for (size_t k = i; k < j; ++k) t.hex_faces[fr[k].hex][fr[k].local] = q;
+    i = j;
+  }
+  for (int q = 0; q < static_cast<int>(t.faces.size()); ++q)
+    if (t.face_hex[q][1] < 0) t.boundary_faces.push_back(q);
+
+  // Edges: encode the sorted pair in 64 bits, sort, group.
+  std::vector<std::pair<uint64_t, int>> er;  // (key, hex*12 + local)
+  er.reserve(static_cast<size_t>(nh) * 12);
+  for (int h = 0; h < nh; ++h)
+    for (int e = 0; e < 12; ++e) {
+      uint64_t a = static_cast<uint32_t>(mesh.H(h, kHexEdges[e][0]));
+      uint64_t b = static_cast<uint32_t>(mesh.H(h, kHexEdges[e][1]));
+      if (a > b) std::swap(a, b);
+      er.emplace_back((a << 32) | b, h * 12 + e);
+    }
+  std::sort(er.begin(), er.end());
+  t.hex_edges.assign(nh, {});
+  for (size_t i = 0; i < er.size();) {
+    size_t j = i;
+    while (j < er.size() && er[j].first == er[i].first) ++j;
+    const int id = static_cast<int>(t.edges.size());
+    t.edges.push_back({static_cast<int>(er[i].first >> 32),
+                       static_cast<int>(er[i].first & 0xffffffffu)});
+    t.edge_valence.push_back(static_cast<int>(j - i));
+    for (size_t k = i; k < j; ++k) t.hex_edges[er[k].second / 12][er[k].second % 12] = id;
+    i = j;
+  }
+
+  t.edge_on_boundary.assign(t.edges.size(), 0);
+  t.vertex_on_boundary.assign(nv, 0);
+  for (int q : t.boundary_faces) {
+    const int h = t.face_hex[q][0];
+    int local = 0;
+    while (t.hex_faces[h][local] != q) ++local;
+    for (int e = 0; e < 12; ++e)
+      if (kHexEdgeFaces[e][0] == local || kHexEdgeFaces[e][1] == local)
+        t.edge_on_boundary[t.hex_edges[h][e]] = 1;
+    for (int v : t.faces[q]) t.vertex_on_boundary[v] = 1;
+  }
+  return t;
+}
+
+}  // namespace hexmag
