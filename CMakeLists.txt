@@ -23,6 +23,7 @@ find_package(CGAL REQUIRED)
 find_package(TetGen REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(CHOLMOD REQUIRED)
 find_package(GTest REQUIRED)
 
 # Data shipped with the project or unpacked by scripts/setup; tests find it here.

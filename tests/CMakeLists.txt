@@ -22,3 +22,5 @@ hexmag_test(test_surface_check unit mesher/test_surface_check.cpp LIBS hexmag_me
 hexmag_test(test_quality unit mesher/test_quality.cpp LIBS hexmag_mesher)
 hexmag_test(test_cli_quality case cli/test_cli_quality.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_quality hexmag)
+hexmag_test(test_gauss_hex8 unit fem/test_gauss_hex8.cpp LIBS hexmag_fem)
+hexmag_test(test_fem_reference unit fem/test_fem_reference.cpp LIBS hexmag_fem hexmag_mesher)
