@@ -4,4 +4,6 @@
 namespace hexmag::cli {
 int cmd_info(int argc, char** argv);
 int cmd_quality(int argc, char** argv);
+int cmd_modal(int argc, char** argv);
+int cmd_solve(int argc, char** argv);
 }  // namespace hexmag::cli

@@ -24,3 +24,4 @@ hexmag_test(test_cli_quality case cli/test_cli_quality.cpp LIBS hexmag_mesher nl
 add_dependencies(test_cli_quality hexmag)
 hexmag_test(test_gauss_hex8 unit fem/test_gauss_hex8.cpp LIBS hexmag_fem)
 hexmag_test(test_fem_reference unit fem/test_fem_reference.cpp LIBS hexmag_fem hexmag_mesher)
+hexmag_test(test_fem_convergence unit fem/test_fem_convergence.cpp LIBS hexmag_fem)

@@ -92,6 +92,10 @@ Status assemble(const HexMesh& mesh, const Material& mat, const AssemblyParams& 
     return Status::error("quadrature must have 1 to 64 points per direction");
   if (mesh.H.rows() == 0) return Status::error("the mesh has no hexahedra");
   const auto nb = node_neighbours(mesh);
+  for (size_t v = 0; v < nb.size(); ++v)
+    if (nb[v].empty())
+      return Status::error("node " + std::to_string(v) +
+                           " belongs to no hexahedron (its stiffness would be singular); remove unreferenced nodes first");
   K = make_pattern(nb);
   if (M) *M = K;
   const auto groups = colour_elements(mesh);
@@ -121,7 +125,7 @@ Status assemble(const HexMesh& mesh, const Material& mat, const AssemblyParams& 
       for (size_t g = t; g < group.size(); g += threads) {
         const int h = group[g];
         for (int k = 0; k < 8; ++k) X.row(k) = mesh.V.row(mesh.H(h, k));
-        if (!hex8_stiffness(X, mat, quad, Ke) || (mv && !hex8_mass(X, mat, quad, Me))) {
+        if (!hex8_matrices(X, mat, quad, Ke, mv ? &Me : nullptr)) {
           if (bad[t] < 0) bad[t] = h;
           continue;
         }

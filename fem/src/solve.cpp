@@ -66,9 +66,12 @@ class ShiftInvertOp {
   bool ok_ = false;
 };
 
-// A negative shift well below the lowest non-rigid eigenvalue: a millionth of the ratio of the
-// mean diagonals, which bounds the spectrum's top; the lowest non-rigid eigenvalue sits about
-// (element size / body size)^2 below the top, so this holds up to ~1000 elements across.
+// A negative shift: any sigma < 0 keeps the rigid modes (eigenvalue 0) nearest to it and
+// K - sigma M positive definite.  Small against the lowest non-rigid eigenvalue is fastest: the
+// wanted eigenvalues' images 1/(lambda - sigma) stay as spread as the eigenvalues themselves
+// (measured on a 20^3 box: 4.2 s for six modes at 1e-6 of the mean-diagonal ratio, 9.7 s at
+// 1e-3).  The lowest non-rigid eigenvalue sits about (element size / body size)^2 below that
+// ratio, so 1e-6 holds up to ~1000 elements across.
 double auto_shift(const SparseMatrix& K, const SparseMatrix* M) {
   const double dk = K.diagonal().mean();
   const double dm = M ? M->diagonal().mean() : 1.0;
@@ -171,18 +174,32 @@ Status solve_static(const SparseMatrix& K, const Eigen::VectorXd& f, const Diric
   return {};
 }
 
-Status stiffness_eigenvalues(const SparseMatrix& K, const ModalParams& p, ModalResult& r, StageStats* stats) {
+Status stiffness_eigenvalues(const SparseMatrix& K, const Dirichlet& bc, const ModalParams& p,
+                             ModalResult& r, StageStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int rigid = 6;
-  if (p.modes < 1 || p.modes + rigid >= K.rows()) return Status::error("asked for more modes than the mesh has dofs");
-  const int nev = with_margin(p.modes + rigid, K.rows());
-  const double sigma = p.shift != 0 ? p.shift : auto_shift(K, nullptr);
-  ShiftInvertOp op(K, nullptr);
-  Spectra::SymEigsShiftSolver<ShiftInvertOp> eigs(op, nev, subspace(nev, K.rows()), sigma);
-  if (!op.ok()) return Status::error("stiffness eigenvalues: K - sigma I is not positive definite (shift " + std::to_string(sigma) + ")");
-  Status s = run_eigs(eigs, p, "stiffness eigenvalues");
+  std::vector<int> free_dofs;
+  Eigen::VectorXd prescribed;
+  std::vector<char> fixed;
+  Status s = split_dofs(K.rows(), bc, free_dofs, prescribed, fixed);
   if (!s) return s;
-  keep_nonrigid(eigs.eigenvalues(), eigs.eigenvectors(), rigid, p.modes, r);
+  const bool free_body = bc.dofs.empty();
+  const SparseMatrix Kf = free_body ? K : detail::submatrix(K, free_dofs);
+  const int rigid = free_body ? 6 : 0;
+  if (p.modes < 1 || p.modes + rigid >= Kf.rows()) return Status::error("asked for more modes than the mesh has dofs");
+  const int nev = with_margin(p.modes + rigid, Kf.rows());
+  const double sigma = p.shift != 0 ? p.shift : auto_shift(Kf, nullptr);
+  ShiftInvertOp op(Kf, nullptr);
+  Spectra::SymEigsShiftSolver<ShiftInvertOp> eigs(op, nev, subspace(nev, Kf.rows()), sigma);
+  if (!op.ok()) return Status::error("stiffness eigenvalues: K - sigma I is not positive definite (shift " + std::to_string(sigma) + ")");
+  s = run_eigs(eigs, p, "stiffness eigenvalues");
+  if (!s) return s;
+  Eigen::MatrixXd vecs = eigs.eigenvectors();
+  if (!free_body) {
+    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(K.rows(), vecs.cols());
+    for (size_t i = 0; i < free_dofs.size(); ++i) full.row(free_dofs[i]) = vecs.row(i);
+    vecs.swap(full);
+  }
+  keep_nonrigid(eigs.eigenvalues(), vecs, rigid, p.modes, r);
   if (stats) {
     stats->seconds = elapsed(t0);
     stats->add("modes", static_cast<double>(r.eigenvalues.size()));

@@ -12,7 +12,9 @@ struct SpdSolver::Impl {
   bool use_cholmod = true;
 };
 
-SpdSolver::SpdSolver() : impl_(std::make_unique<Impl>()) {}
+SpdSolver::SpdSolver() : impl_(std::make_unique<Impl>()) {
+  impl_->cholmod.cholmod().print = 0;  // failures come back as false, not as text on stderr
+}
 SpdSolver::~SpdSolver() = default;
 
 bool SpdSolver::factor(const Eigen::SparseMatrix<double>& A) {

@@ -19,6 +19,24 @@ const std::array<std::array<int, 3>, 8> kHexCornerNeighbors = {{
 const std::array<std::array<int, 2>, 12> kHexEdgeFaces = {{
     {0, 2}, {0, 4}, {1, 2}, {1, 4}, {0, 5}, {0, 3}, {1, 5}, {1, 3}, {2, 5}, {2, 3}, {3, 4}, {4, 5}}};
 
+long long remove_unreferenced_vertices(HexMesh& mesh) {
+  std::vector<int> map(mesh.V.rows(), -1);
+  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h)
+    for (int k = 0; k < 8; ++k) map[mesh.H(h, k)] = 0;
+  int n = 0;
+  for (int& m : map)
+    if (m == 0) m = n++;
+  const long long removed = mesh.V.rows() - n;
+  if (removed == 0) return 0;
+  Eigen::MatrixX3d V(n, 3);
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+    if (map[v] >= 0) V.row(map[v]) = mesh.V.row(v);
+  mesh.V.swap(V);
+  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h)
+    for (int k = 0; k < 8; ++k) mesh.H(h, k) = map[mesh.H(h, k)];
+  return removed;
+}
+
 HexTopology hex_topology(const HexMesh& mesh) {
   HexTopology t;
   const int nh = static_cast<int>(mesh.H.rows());

@@ -42,7 +42,7 @@ Eigen::VectorXd k_eigs(const SparseMatrix& K, int n = 6) {
   ModalParams mp;
   mp.modes = n;
   ModalResult r;
-  const Status s = stiffness_eigenvalues(K, mp, r);
+  const Status s = stiffness_eigenvalues(K, Dirichlet{}, mp, r);
   EXPECT_TRUE(s.ok()) << s.message();
   return r.eigenvalues;
 }

@@ -44,6 +44,11 @@ struct HexTopology {
   std::vector<int> nonmanifold_faces;
 };
 
+/// Remove the vertices no hexahedron uses and renumber the rest in their order.
+/// @param[in,out] mesh  #V x 3, #H x 8
+/// @return the number of vertices removed
+long long remove_unreferenced_vertices(HexMesh& mesh);
+
 /// Build the unique faces and edges of a hex mesh and their incidences.
 /// @param[in] mesh  #V x 3 positions, #H x 8 hexes in VTK order; every index in [0, #V)
 /// @return the topology; O(#H log #H)

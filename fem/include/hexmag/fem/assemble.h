@@ -26,7 +26,7 @@ struct AssemblyParams {
 };
 
 /// Assemble K (and M if asked) for 3 dofs per node, node-major (dof 3v + i).
-/// @param[in]  mesh  positively oriented (see orient_cells)
+/// @param[in]  mesh  positively oriented (see orient_cells), every node in some hexahedron
 /// @param[out] K     3#V x 3#V stiffness, symmetric positive semi-definite
 /// @param[out] M     nullptr, or 3#V x 3#V consistent mass
 /// @return error if an element has det J <= 0 at a quadrature point

@@ -38,6 +38,10 @@ using Corners = Eigen::Matrix<double, 8, 3>;
 /// @return false if det J <= 0 at a quadrature point (inverted or degenerate element)
 bool hex8_stiffness(const Corners& X, const Material& m, const Hex8Quadrature& q, ElementMatrix& K);
 
+/// Stiffness and (if M is given) consistent mass in one pass over the quadrature points.
+bool hex8_matrices(const Corners& X, const Material& m, const Hex8Quadrature& q, ElementMatrix& K,
+                   ElementMatrix* M);
+
 /// Consistent mass M_e = rho sum_q w_q det J_q N_q N_q^T (x I_3).
 bool hex8_mass(const Corners& X, const Material& m, const Hex8Quadrature& q, ElementMatrix& M);
 

@@ -46,10 +46,11 @@ struct ModalResult {
   int rigid_modes_skipped = 0;
 };
 
-/// Smallest non-rigid eigenvalues of K of a free body (the paper's measure): shift-invert at a
-/// negative shift, the 6 rigid-body modes (eigenvalue ~0) dropped.
-Status stiffness_eigenvalues(const SparseMatrix& K, const ModalParams& params, ModalResult& r,
-                             StageStats* stats = nullptr);
+/// Smallest eigenvalues of K (the paper's measure).  With no Dirichlet dofs the body is free:
+/// shift-invert at a negative shift, the 6 rigid-body modes (eigenvalue ~0) dropped; otherwise
+/// the constrained dofs are eliminated first.
+Status stiffness_eigenvalues(const SparseMatrix& K, const Dirichlet& bc, const ModalParams& params,
+                             ModalResult& r, StageStats* stats = nullptr);
 
 /// Lowest eigenpairs of K x = lambda M x.  With no Dirichlet dofs the body is free and its 6 rigid
 /// modes are dropped; otherwise the constrained dofs are eliminated.
