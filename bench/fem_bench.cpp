@@ -70,7 +70,7 @@ void run(const std::string& name, HexMesh mesh, bool eigs) {
   for (size_t i = order.size() - k; i < order.size(); ++i) f[3 * order[i] + 2] = -1.0 / k;
   t = now();
   StaticResult sr;
-  const bool sok = solve_static(K, f, bc, StaticParams{}, sr).ok();
+  const bool sok = solve_static(mesh, K, f, bc, StaticParams{}, sr).ok();
   const double ts = now() - t;
   double te = -1, l1 = 0;
   if (eigs) {

@@ -65,7 +65,7 @@ int cmd_solve(int argc, char** argv) {
   fem::StaticParams sp;
   sp.solver = lc.solver;
   fem::StaticResult r;
-  s = fem::solve_static(K, lc.loads, lc.supports, sp, r, &solve);
+  s = fem::solve_static(mesh, K, lc.loads, lc.supports, sp, r, &solve);
   if (!s) return fail(Status::error(path + ": " + s.message()));
   stages.push_back(solve);
   const Eigen::MatrixXd S = fem::nodal_stress(mesh, lc.material, r.u);

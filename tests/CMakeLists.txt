@@ -7,12 +7,16 @@ set(HEXMAG_TEST_DEFS
 
 # hexmag_test(NAME LABEL sources... LIBS libs...)
 function(hexmag_test name label)
-  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "FILTER" "LIBS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ${HEXMAG_TEST_DEFS})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  if(T_FILTER)
+    gtest_discover_tests(${name} TEST_FILTER ${T_FILTER} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 hexmag_test(test_hex_topology unit mesher/test_hex_topology.cpp LIBS hexmag_types)
@@ -22,6 +26,12 @@ hexmag_test(test_surface_check unit mesher/test_surface_check.cpp LIBS hexmag_me
 hexmag_test(test_quality unit mesher/test_quality.cpp LIBS hexmag_mesher)
 hexmag_test(test_cli_quality case cli/test_cli_quality.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_quality hexmag)
+hexmag_test(test_cli_fem case cli/test_cli_fem.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_fem hexmag)
 hexmag_test(test_gauss_hex8 unit fem/test_gauss_hex8.cpp LIBS hexmag_fem)
-hexmag_test(test_fem_reference unit fem/test_fem_reference.cpp LIBS hexmag_fem hexmag_mesher)
+hexmag_test(test_fem_reference unit fem/test_fem_reference.cpp LIBS hexmag_fem hexmag_mesher
+            FILTER "-*Slow*")
+# The same program's *Slow* tests (the 160x16x16 cantilever, 131k dofs) run with scripts/test --slow.
+gtest_discover_tests(test_fem_reference TEST_FILTER "*Slow*" TEST_SUFFIX "_slow"
+                     PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
 hexmag_test(test_fem_convergence unit fem/test_fem_convergence.cpp LIBS hexmag_fem)

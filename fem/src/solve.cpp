@@ -1,5 +1,6 @@
 #include "hexmag/fem/solve.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/IterativeLinearSolvers>
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymEigsShiftSolver.h>
@@ -38,6 +39,32 @@ Status split_dofs(Eigen::Index n, const Dirichlet& bc, std::vector<int>& free_do
   if (free_dofs.empty()) return Status::error("every dof is constrained: nothing to solve");
   return {};
 }
+
+}  // namespace
+
+bool supports_stop_rigid_motion(const Eigen::MatrixX3d& V, const Dirichlet& bc) {
+  // Each constrained dof (node x, component i) pins u_i = t_i + (w x (x - c))_i of a rigid motion
+  // (t, w); the motions it allows are the null space of the stacked rows.  Coordinates are
+  // centred and scaled to the bounding box so the test does not depend on units.
+  if (V.rows() == 0) return false;
+  const Eigen::RowVector3d c = V.colwise().mean();
+  const double scale = std::max(1e-300, (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm());
+  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int d : bc.dofs) {
+    const int v = d / 3, i = d % 3;
+    const Eigen::Vector3d x = (V.row(v) - c).transpose() / scale;
+    Eigen::Matrix<double, 6, 1> r = Eigen::Matrix<double, 6, 1>::Zero();
+    r[i] = 1;
+    if (i == 0) r.tail<3>() << 0, x[2], -x[1];
+    if (i == 1) r.tail<3>() << -x[2], 0, x[0];
+    if (i == 2) r.tail<3>() << x[1], -x[0], 0;
+    G += r * r.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
+  return es.eigenvalues()[0] > 1e-10 * std::max(1.0, es.eigenvalues()[5]);
+}
+
+namespace {
 
 // y = (A - sigma B)^-1 x through one sparse Cholesky factor, for Spectra.
 class ShiftInvertOp {
@@ -119,8 +146,11 @@ int subspace(int nev, Eigen::Index n) {
 
 }  // namespace
 
-Status solve_static(const SparseMatrix& K, const Eigen::VectorXd& f, const Dirichlet& bc,
-                    const StaticParams& p, StaticResult& r, StageStats* stats) {
+Status solve_static(const HexMesh& mesh, const SparseMatrix& K, const Eigen::VectorXd& f,
+                    const Dirichlet& bc, const StaticParams& p, StaticResult& r, StageStats* stats) {
+  if (K.rows() != 3 * mesh.V.rows()) return Status::error("the stiffness does not match the mesh");
+  if (!supports_stop_rigid_motion(mesh.V, bc))
+    return Status::error("the supports leave a rigid motion free (the constrained stiffness is singular): fix more nodes or components");
   const auto t0 = std::chrono::steady_clock::now();
   const Eigen::Index n = K.rows();
   if (f.size() != n) return Status::error("load vector size does not match the stiffness");
@@ -159,8 +189,13 @@ Status solve_static(const SparseMatrix& K, const Eigen::VectorXd& f, const Diric
     r.solver = chol.method();
     r.iterations = 0;
   }
+  // A nearly singular system (e.g. a part of the mesh held by one node) passes the factorization
+  // in round-off; its residual does not stay small.
+  const double res = (Kff * x - rhs).norm(), scale = std::max(rhs.norm(), 1e-300);
+  if (!x.allFinite() || res > 1e-6 * scale)
+    return Status::error("the constrained stiffness is singular or ill-conditioned (relative residual " +
+                         std::to_string(res / scale) + "): check the supports");
   for (size_t i = 0; i < free_dofs.size(); ++i) u[free_dofs[i]] = x[i];
-  if (!u.allFinite()) return Status::error("the solution has NaN entries (singular system?)");
   r.u = u;
   r.strain_energy = 0.5 * u.dot(K * u);
   r.max_abs_displacement.setZero();

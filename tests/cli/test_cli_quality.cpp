@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "hexmag/io.h"
 #include "test_util.h"
@@ -22,7 +23,7 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  const std::string errf = test::tmp_path("cli_stderr.txt");
+  const std::string errf = test::tmp_path("cli_stderr_" + std::to_string(getpid()) + ".txt");
   const std::string cmd = std::string(HEXMAG_BINARY) + " " + args + " 2>" + errf;
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");

@@ -60,7 +60,7 @@ Errors solve_and_measure(int n, const Material& m) {
   }
   bc.fix(boundary);
   StaticResult r;
-  EXPECT_TRUE(solve_static(K, f, bc, StaticParams{}, r).ok());
+  EXPECT_TRUE(solve_static(mesh, K, f, bc, StaticParams{}, r).ok());
   // Integrate the errors with a 4-point rule.
   const Hex8Quadrature q = hex8_quadrature(4);
   double e2 = 0, l2 = 0;
@@ -118,7 +118,7 @@ TEST(FemStress, UniaxialTensionIsExact) {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(K.rows());
   add_traction(mesh, boundary_faces_on_plane(mesh, 0, 4, 1e-9), Eigen::Vector3d(3, 0, 0), 2, f);
   StaticResult r;
-  ASSERT_TRUE(solve_static(K, f, bc, StaticParams{}, r).ok());
+  ASSERT_TRUE(solve_static(mesh, K, f, bc, StaticParams{}, r).ok());
   const Eigen::MatrixXd S = nodal_stress(mesh, m, r.u);
   const Eigen::VectorXd vm = von_mises(S);
   for (Eigen::Index v = 0; v < S.rows(); ++v) {

@@ -77,7 +77,7 @@ StaticResult cantilever(const HexMesh& m, const Material& mat, double x0, double
   Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * m.V.rows());
   add_traction(m, faces, Eigen::Vector3d(0, 0, -force / faces_area(m, faces)), 2, f);
   StaticResult r;
-  const Status s = solve_static(K, f, bc, StaticParams{}, r);
+  const Status s = solve_static(m, K, f, bc, StaticParams{}, r);
   EXPECT_TRUE(s.ok()) << s.message();
   return r;
 }
@@ -145,6 +145,23 @@ TEST(FemReference, CantileverSequence) {
     EXPECT_NEAR(r.max_abs_displacement[2], uz[i], 1e-6 * uz[i]) << 10 * k << "x" << k << "x" << k;
     EXPECT_NEAR(r.strain_energy, se[i], 1e-6 * se[i]);
   }
+}
+
+TEST(FemReference, Cantilever80x8x8) {
+  const StaticResult r = cantilever(test::grid(80, 8, 8, 10, 1, 1), steelish(), 0, 10, 1.0);
+  EXPECT_NEAR(r.max_abs_displacement[2], 3.964831394955, 1e-6 * 3.96);
+  EXPECT_NEAR(r.strain_energy, 1.982293562788, 1e-6 * 1.98);
+}
+
+TEST(FemReferenceSlow, Cantilever160x16x16) {
+  const StaticResult r = cantilever(test::grid(160, 16, 16, 10, 1, 1), steelish(), 0, 10, 1.0);
+  EXPECT_NEAR(r.max_abs_displacement[2], 3.9936, 5e-5);
+}
+
+TEST(FemReference, OneElementThroughThicknessLocks) {
+  // Q1 shear locking: 160 x 1 x 1 stalls near 3.466 instead of about 4.
+  const StaticResult r = cantilever(test::grid(160, 1, 1, 10, 1, 1), steelish(), 0, 10, 1.0);
+  EXPECT_NEAR(r.max_abs_displacement[2], 3.466, 2e-3);
 }
 
 TEST(FemInvariance, RenumberingListingAndScale) {
@@ -221,7 +238,7 @@ TEST(FemPatch, LinearFieldReproducedOnDistortedHexes) {
   }
   ASSERT_GT(interior, 0);
   StaticResult r;
-  ASSERT_TRUE(solve_static(K, Eigen::VectorXd::Zero(3 * m.V.rows()), bc, StaticParams{}, r).ok());
+  ASSERT_TRUE(solve_static(m, K, Eigen::VectorXd::Zero(3 * m.V.rows()), bc, StaticParams{}, r).ok());
   double err = 0;
   for (Eigen::Index v = 0; v < m.V.rows(); ++v)
     err = std::max(err, (r.u.segment<3>(3 * v) - (A * m.V.row(v).transpose() + c)).norm());
@@ -259,12 +276,21 @@ TEST(FemAnalytic, FreeFreeBarAxialFrequency) {
 }
 
 TEST(FemSolve, UnsupportedBodyIsAnError) {
-  const Problem p = assembled(test::grid(2, 2, 2), Material{}, 2);
+  const HexMesh m = test::grid(2, 2, 2);
+  const Problem p = assembled(m, Material{}, 2);
   Dirichlet bc;
   bc.fix({0});  // one node pinned: rotations remain
   StaticResult r;
-  const Status s = solve_static(p.K, Eigen::VectorXd::Ones(p.K.rows()), bc, StaticParams{}, r);
-  EXPECT_FALSE(s.ok());
+  const Status s = solve_static(m, p.K, Eigen::VectorXd::Ones(p.K.rows()), bc, StaticParams{}, r);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("rigid motion"), std::string::npos) << s.message();
+  // Three nodes on a line leave the rotation about that line free.
+  Dirichlet line;
+  line.fix(nodes_in_box(m, Eigen::Vector3d(-1, -0.1, -0.1), Eigen::Vector3d(2, 0.1, 0.1)));
+  EXPECT_FALSE(supports_stop_rigid_motion(m.V, line));
+  Dirichlet face;
+  face.fix(nodes_on_plane(m, 0, 0, 1e-9));
+  EXPECT_TRUE(supports_stop_rigid_motion(m.V, face));
 }
 
 TEST(FemSolve, CgAgreesWithCholesky) {
@@ -283,7 +309,7 @@ TEST(FemSolve, CgAgreesWithCholesky) {
   sp.solver = "cg";
   sp.cg_tolerance = 1e-12;
   StaticResult b;
-  ASSERT_TRUE(solve_static(K, f, bc, sp, b).ok());
+  ASSERT_TRUE(solve_static(m, K, f, bc, sp, b).ok());
   EXPECT_EQ(b.solver, "cg-ic");
   EXPECT_NEAR(b.max_abs_displacement[2], a.max_abs_displacement[2], 1e-8 * a.max_abs_displacement[2]);
 }

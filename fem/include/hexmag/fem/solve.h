@@ -28,10 +28,16 @@ struct StaticResult {
 };
 
 /// Solve K u = f with u fixed on the Dirichlet dofs (eliminated from the system).
-/// @param[in] K  3#V x 3#V from assemble; f: 3#V loads
-/// @return error if the constrained system is singular (too few supports) or CG did not converge
-Status solve_static(const SparseMatrix& K, const Eigen::VectorXd& f, const Dirichlet& bc,
-                    const StaticParams& params, StaticResult& result, StageStats* stats = nullptr);
+/// @param[in] mesh  the mesh K was assembled on (its nodes decide whether the supports hold)
+/// @param[in] K     3#V x 3#V from assemble; f: 3#V loads
+/// @return error if the supports leave a rigid motion free, the system is singular in round-off
+///         (checked by the residual), or CG did not converge
+Status solve_static(const HexMesh& mesh, const SparseMatrix& K, const Eigen::VectorXd& f,
+                    const Dirichlet& bc, const StaticParams& params, StaticResult& result,
+                    StageStats* stats = nullptr);
+
+/// Whether the constrained dofs rule out every rigid motion of a connected body with nodes V.
+bool supports_stop_rigid_motion(const Eigen::MatrixX3d& V, const Dirichlet& bc);
 
 struct ModalParams {
   int modes = 6;         ///< eigenpairs wanted (non-rigid)
