@@ -1,5 +1,6 @@
 #include "fem_setup.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "hexmag/hex_topology.h"
@@ -65,8 +66,8 @@ Status vec3(const nlohmann::json& j, const char* key, const std::string& where, 
   return {};
 }
 
-// Nodes (and boundary faces) selected by {"plane": {"axis": "x", "value": 0}} or
-// {"box": {"min": [..], "max": [..]}}.
+// Nodes (and boundary faces) selected by {"plane": {"axis": "x", "value": 0}},
+// {"box": {"min": [..], "max": [..]}} or {"facing": {"normal": [..], "max_angle_deg": 10}}.
 Status select(const nlohmann::json& j, const HexMesh& mesh, const std::string& where,
               std::vector<int>& nodes, std::vector<std::array<int, 4>>* faces) {
   const double tol = plane_tolerance(mesh);
@@ -96,8 +97,31 @@ Status select(const nlohmann::json& j, const HexMesh& mesh, const std::string& w
         if (in) faces->push_back(f);
       }
     }
+  } else if (j.contains("facing")) {
+    // The boundary-face group whose outward normals lie within max_angle_deg of a direction.
+    const auto& fj = j["facing"];
+    Eigen::Vector3d dir;
+    Status s = vec3(fj, "normal", where + " facing", dir);
+    if (!s) return s;
+    if (dir.norm() == 0) return Status::error(where + ": facing normal is zero");
+    dir.normalize();
+    const double cos_max = std::cos(fj.value("max_angle_deg", 10.0) * std::acos(-1.0) / 180.0);
+    std::vector<std::array<int, 4>> group;
+    std::vector<char> mark(mesh.V.rows(), 0);
+    for (const auto& f : fem::boundary_faces(mesh)) {
+      const Eigen::Vector3d d1 = (mesh.V.row(f[2]) - mesh.V.row(f[0])).transpose();
+      const Eigen::Vector3d d2 = (mesh.V.row(f[3]) - mesh.V.row(f[1])).transpose();
+      const Eigen::Vector3d n = d1.cross(d2).normalized();
+      if (n.dot(dir) < cos_max) continue;
+      group.push_back(f);
+      for (int v : f) mark[v] = 1;
+    }
+    nodes.clear();
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+      if (mark[v]) nodes.push_back(static_cast<int>(v));
+    if (faces) *faces = group;
   } else {
-    return Status::error(where + ": needs a 'plane' or a 'box'");
+    return Status::error(where + ": needs a 'plane', a 'box' or a 'facing' group");
   }
   if (nodes.empty()) return Status::error(where + " selects no nodes");
   return {};

@@ -96,6 +96,17 @@ TEST(CliSolve, PerturbedBoxStaticCase) {
   ASSERT_NE(d.find_point("von_mises"), nullptr);
 }
 
+TEST(CliSolve, FacingGroupEqualsPlane) {
+  // On the box, the faces facing -x are the faces on x = 0, and those facing +x are on x = 3.
+  const std::string c = test::tmp_path("case_facing.json"), json = test::tmp_path("solve_facing.json");
+  std::ofstream(c) << R"({"material": {"E": 1000, "nu": 0.3},
+    "supports": [{"facing": {"normal": [-1, 0, 0]}}],
+    "loads": [{"type": "traction", "facing": {"normal": [1, 0, 0], "max_angle_deg": 5}, "total_force": [0, 0, -1]}]})";
+  const CliRun r = run("solve " + box_vtk() + " --case " + c + " --json " + json);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(read_json(json)["max_abs_displacement"][2].get<double>(), 0.01686418781744, 1e-8 * 0.0169);
+}
+
 TEST(CliSolve, BadCasesAndOptions) {
   const std::string c = test::tmp_path("bad_case.json");
   auto solve_with = [&](const std::string& text) {
