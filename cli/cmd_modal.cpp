@@ -42,10 +42,8 @@ int cmd_modal(int argc, char** argv) {
   };
   StageStats read("read");
   HexMesh mesh;
-  double t0 = now_seconds();
   Status s = load_fem_mesh(path, mesh, read);
   if (!s) return fail(s);
-  read.seconds = seconds_since(t0);
   stages.push_back(read);
 
   fem::Dirichlet bc;

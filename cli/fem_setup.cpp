@@ -5,10 +5,12 @@
 
 #include "hexmag/hex_topology.h"
 #include "hexmag/io.h"
+#include "report.h"
 
 namespace hexmag::cli {
 
 Status load_fem_mesh(const std::string& path, HexMesh& mesh, StageStats& stats) {
+  const double t0 = now_seconds();
   Status s = read_hex_mesh(path, mesh, nullptr, &stats);
   if (!s) return s;
   if (const long long removed = remove_unreferenced_vertices(mesh); removed > 0)
@@ -20,6 +22,7 @@ Status load_fem_mesh(const std::string& path, HexMesh& mesh, StageStats& stats) 
     stats.warn(path + ": " + std::to_string(flipped) + " cells listed with the opposite handedness were reoriented");
   stats.add("hexes", static_cast<double>(mesh.H.rows()));
   stats.add("nodes", static_cast<double>(mesh.V.rows()));
+  stats.seconds = seconds_since(t0);
   return {};
 }
 

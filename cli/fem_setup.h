@@ -13,7 +13,7 @@
 
 namespace hexmag::cli {
 
-/// Read a hex mesh and orient its cells (warnings go to stats).
+/// Read a hex mesh, drop nodes in no cell and orient the cells; time and warnings go to stats.
 Status load_fem_mesh(const std::string& path, HexMesh& mesh, StageStats& stats);
 
 /// Declare --E --nu --rho --quad on a command.

@@ -209,8 +209,11 @@ Status solve_static(const HexMesh& mesh, const SparseMatrix& K, const Eigen::Vec
   return {};
 }
 
-Status stiffness_eigenvalues(const SparseMatrix& K, const Dirichlet& bc, const ModalParams& p,
-                             ModalResult& r, StageStats* stats) {
+namespace {
+
+// Both eigenproblems: K x = lambda x (M == nullptr) and K x = lambda M x, free or constrained.
+Status eigenpairs(const SparseMatrix& K, const SparseMatrix* M, const Dirichlet& bc, const ModalParams& p,
+                  ModalResult& r, StageStats* stats, const char* what) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int> free_dofs;
   Eigen::VectorXd prescribed;
@@ -219,22 +222,43 @@ Status stiffness_eigenvalues(const SparseMatrix& K, const Dirichlet& bc, const M
   if (!s) return s;
   const bool free_body = bc.dofs.empty();
   const SparseMatrix Kf = free_body ? K : detail::submatrix(K, free_dofs);
+  SparseMatrix Mf;
+  if (M) Mf = free_body ? *M : detail::submatrix(*M, free_dofs);
   const int rigid = free_body ? 6 : 0;
-  if (p.modes < 1 || p.modes + rigid >= Kf.rows()) return Status::error("asked for more modes than the mesh has dofs");
+  if (p.modes < 1 || p.modes + rigid >= Kf.rows())
+    return Status::error(std::string(what) + ": asked for more modes than the mesh has free dofs");
   const int nev = with_margin(p.modes + rigid, Kf.rows());
-  const double sigma = p.shift != 0 ? p.shift : auto_shift(Kf, nullptr);
-  ShiftInvertOp op(Kf, nullptr);
-  Spectra::SymEigsShiftSolver<ShiftInvertOp> eigs(op, nev, subspace(nev, Kf.rows()), sigma);
-  if (!op.ok()) return Status::error("stiffness eigenvalues: K - sigma I is not positive definite (shift " + std::to_string(sigma) + ")");
-  s = run_eigs(eigs, p, "stiffness eigenvalues");
-  if (!s) return s;
-  Eigen::MatrixXd vecs = eigs.eigenvectors();
-  if (!free_body) {
+  const double sigma = p.shift != 0 ? p.shift : auto_shift(Kf, M ? &Mf : nullptr);
+  ShiftInvertOp op(Kf, M ? &Mf : nullptr);
+  auto not_pd = [&]() {
+    return Status::error(std::string(what) + ": the shifted matrix is not positive definite (shift " +
+                         std::to_string(sigma) + ")");
+  };
+  Eigen::VectorXd vals;
+  Eigen::MatrixXd vecs;
+  if (M) {
+    Spectra::SparseSymMatProd<double> bop(Mf);
+    Spectra::SymGEigsShiftSolver<ShiftInvertOp, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert>
+        eigs(op, bop, nev, subspace(nev, Kf.rows()), sigma);
+    if (!op.ok()) return not_pd();
+    s = run_eigs(eigs, p, what);
+    if (!s) return s;
+    vals = eigs.eigenvalues();
+    vecs = eigs.eigenvectors();
+  } else {
+    Spectra::SymEigsShiftSolver<ShiftInvertOp> eigs(op, nev, subspace(nev, Kf.rows()), sigma);
+    if (!op.ok()) return not_pd();
+    s = run_eigs(eigs, p, what);
+    if (!s) return s;
+    vals = eigs.eigenvalues();
+    vecs = eigs.eigenvectors();
+  }
+  if (!free_body) {  // back to all dofs, zero on the constrained ones
     Eigen::MatrixXd full = Eigen::MatrixXd::Zero(K.rows(), vecs.cols());
     for (size_t i = 0; i < free_dofs.size(); ++i) full.row(free_dofs[i]) = vecs.row(i);
     vecs.swap(full);
   }
-  keep_nonrigid(eigs.eigenvalues(), vecs, rigid, p.modes, r);
+  keep_nonrigid(vals, vecs, rigid, p.modes, r);
   if (stats) {
     stats->seconds = elapsed(t0);
     stats->add("modes", static_cast<double>(r.eigenvalues.size()));
@@ -243,41 +267,16 @@ Status stiffness_eigenvalues(const SparseMatrix& K, const Dirichlet& bc, const M
   return {};
 }
 
+}  // namespace
+
+Status stiffness_eigenvalues(const SparseMatrix& K, const Dirichlet& bc, const ModalParams& p,
+                             ModalResult& r, StageStats* stats) {
+  return eigenpairs(K, nullptr, bc, p, r, stats, "stiffness eigenvalues");
+}
+
 Status generalized_eigenvalues(const SparseMatrix& K, const SparseMatrix& M, const Dirichlet& bc,
                                const ModalParams& p, ModalResult& r, StageStats* stats) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> free_dofs;
-  Eigen::VectorXd prescribed;
-  std::vector<char> fixed;
-  Status s = split_dofs(K.rows(), bc, free_dofs, prescribed, fixed);
-  if (!s) return s;
-  const bool free_body = bc.dofs.empty();
-  const SparseMatrix Kf = free_body ? K : detail::submatrix(K, free_dofs);
-  const SparseMatrix Mf = free_body ? M : detail::submatrix(M, free_dofs);
-  const int rigid = free_body ? 6 : 0;
-  if (p.modes < 1 || p.modes + rigid >= Kf.rows()) return Status::error("asked for more modes than the mesh has free dofs");
-  const int nev = with_margin(p.modes + rigid, Kf.rows());
-  const double sigma = p.shift != 0 ? p.shift : auto_shift(Kf, &Mf);
-  ShiftInvertOp op(Kf, &Mf);
-  Spectra::SparseSymMatProd<double> bop(Mf);
-  Spectra::SymGEigsShiftSolver<ShiftInvertOp, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert>
-      eigs(op, bop, nev, subspace(nev, Kf.rows()), sigma);
-  if (!op.ok()) return Status::error("modal analysis: K - sigma M is not positive definite (shift " + std::to_string(sigma) + ")");
-  s = run_eigs(eigs, p, "modal analysis");
-  if (!s) return s;
-  Eigen::MatrixXd vecs = eigs.eigenvectors();
-  if (!free_body) {
-    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(K.rows(), vecs.cols());
-    for (size_t i = 0; i < free_dofs.size(); ++i) full.row(free_dofs[i]) = vecs.row(i);
-    vecs.swap(full);
-  }
-  keep_nonrigid(eigs.eigenvalues(), vecs, rigid, p.modes, r);
-  if (stats) {
-    stats->seconds = elapsed(t0);
-    stats->add("modes", static_cast<double>(r.eigenvalues.size()));
-    stats->add("shift", sigma);
-  }
-  return {};
+  return eigenpairs(K, &M, bc, p, r, stats, "modal analysis");
 }
 
 }  // namespace hexmag::fem

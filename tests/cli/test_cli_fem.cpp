@@ -10,37 +10,16 @@
 #include <unistd.h>
 
 #include "hexmag/io.h"
+#include "cli/cli_util.h"
 #include "test_util.h"
 
 using namespace hexmag;
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const std::string errf = test::tmp_path("cli_fem_stderr_" + std::to_string(getpid()) + ".txt");
-  CliRun r;
-  FILE* p = popen((std::string(HEXMAG_BINARY) + " " + args + " 2>" + errf).c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(errf);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  return r;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using test::CliRun;
+using test::read_json;
+using test::run;
 
 std::string box_vtk() { return test::shared_dir() + "/reference/perturbed_box_6x4x3.vtk"; }
 

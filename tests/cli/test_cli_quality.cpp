@@ -11,38 +11,16 @@
 #include <unistd.h>
 
 #include "hexmag/io.h"
+#include "cli/cli_util.h"
 #include "test_util.h"
 
 using namespace hexmag;
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const std::string errf = test::tmp_path("cli_stderr_" + std::to_string(getpid()) + ".txt");
-  const std::string cmd = std::string(HEXMAG_BINARY) + " " + args + " 2>" + errf;
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream e(errf);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  return r;
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+using test::CliRun;
+using test::read_json;
+using test::run;
 
 struct Peer {
   const char* file;

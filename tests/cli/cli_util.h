@@ -1,0 +1,45 @@
+#pragma once
+// Running the hexmag program from a test: exit code, stdout and stderr.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "test_util.h"
+
+namespace hexmag::test {
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+/// Run `hexmag ARGS`; stderr goes through a file private to this process (ctest runs the tests
+/// of one program in parallel).
+inline CliRun run(const std::string& args) {
+  const std::string errf = tmp_path("cli_stderr_" + std::to_string(getpid()) + ".txt");
+  CliRun r;
+  FILE* p = popen((std::string(HEXMAG_BINARY) + " " + args + " 2>" + errf).c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream e(errf);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+inline nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace hexmag::test
