@@ -5,5 +5,6 @@ namespace hexmag::cli {
 int cmd_info(int argc, char** argv);
 int cmd_quality(int argc, char** argv);
 int cmd_modal(int argc, char** argv);
+int cmd_segment(int argc, char** argv);
 int cmd_solve(int argc, char** argv);
 }  // namespace hexmag::cli

@@ -6,7 +6,9 @@ target_link_libraries(hexmag_types PUBLIC Eigen3::Eigen)
 # CGAL, OpenMesh and TetGen headers appear only in src/adapters/*.cpp.
 add_library(hexmag_adapters STATIC
   src/adapters/openmesh_read.cpp
-  src/adapters/cgal_self_intersect.cpp)
+  src/adapters/cgal_self_intersect.cpp
+  src/adapters/cgal_skeleton.cpp
+  src/adapters/cgal_sdf.cpp)
 target_include_directories(hexmag_adapters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_adapters PRIVATE hexmag_types OpenMeshCore CGAL::CGAL)
 
@@ -17,6 +19,8 @@ add_library(hexmag_mesher STATIC
   src/io_ply.cpp
   src/surface_check.cpp
   src/aabb.cpp
-  src/quality.cpp)
+  src/quality.cpp
+  src/shapes.cpp
+  src/segment.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)

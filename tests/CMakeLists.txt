@@ -28,6 +28,8 @@ hexmag_test(test_cli_quality case cli/test_cli_quality.cpp LIBS hexmag_mesher nl
 add_dependencies(test_cli_quality hexmag)
 hexmag_test(test_cli_fem case cli/test_cli_fem.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_fem hexmag)
+hexmag_test(test_cli_segment case cli/test_cli_segment.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_segment hexmag)
 hexmag_test(test_gauss_hex8 unit fem/test_gauss_hex8.cpp LIBS hexmag_fem)
 hexmag_test(test_fem_reference unit fem/test_fem_reference.cpp LIBS hexmag_fem hexmag_mesher
             FILTER "-*Slow*")
@@ -35,3 +37,4 @@ hexmag_test(test_fem_reference unit fem/test_fem_reference.cpp LIBS hexmag_fem h
 gtest_discover_tests(test_fem_reference TEST_FILTER "*Slow*" TEST_SUFFIX "_slow"
                      PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
 hexmag_test(test_fem_convergence unit fem/test_fem_convergence.cpp LIBS hexmag_fem)
+hexmag_test(test_segment unit mesher/test_segment.cpp LIBS hexmag_mesher)

@@ -1,6 +1,10 @@
 #pragma once
 // Entry points of the CGAL adapter files, declared with Eigen types only so that no CGAL header
 // leaks into the rest of the code.
+#include <array>
+#include <vector>
+
+#include "hexmag/status.h"
 #include "hexmag/types.h"
 
 namespace hexmag::cgal {
@@ -8,5 +12,27 @@ namespace hexmag::cgal {
 /// Number of intersecting face pairs of a closed manifold triangle surface (adjacent faces that
 /// share only their common edge or vertex do not count), capped at max_pairs.
 long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs);
+
+/// Curve skeleton: node positions, edges, and for every surface vertex the node it collapsed to.
+struct SkeletonGraph {
+  Eigen::MatrixX3d points;                 ///< #N x 3
+  std::vector<std::array<int, 2>> edges;   ///< #E node pairs
+  std::vector<int> vertex_node;            ///< #V surface vertex -> node
+};
+
+/// Isotropic remeshing (CGAL PMP) to the target edge length; edges sharper than the feature
+/// angle (dihedral, degrees) are detected first and kept as constraints.
+Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_angle_deg, int iterations,
+                        TriMesh& out);
+
+/// Raw ray-cast shape diameter per face (CGAL sdf_values, no normalization): a diameter in mesh
+/// units, 0 where no ray hit.
+Status shape_diameter(const TriMesh& surf, Eigen::VectorXd& sdf);
+
+/// Mean-curvature-flow skeleton (CGAL, Tagliasacchi et al. 2012) of a closed manifold surface.
+/// With medially_centered the flow is pulled towards the Voronoi poles (CGAL's default).  The
+/// result depends on the heap layout (measured: two calls on one input in one process gave 48 and
+/// 49 nodes, with or without centring), not on a random seed.
+Status mcf_skeleton(const TriMesh& surf, bool medially_centered, SkeletonGraph& skel);
 
 }  // namespace hexmag::cgal

@@ -1,0 +1,92 @@
+// hexmag segment INPUT: segmentation and regions of interest (paper section 3.1).
+#include <cstdio>
+#include <iostream>
+
+#include "args.h"
+#include "commands.h"
+#include "hexmag/io.h"
+#include "hexmag/segment.h"
+#include "hexmag/surface_check.h"
+#include "report.h"
+
+namespace hexmag::cli {
+
+int cmd_segment(int argc, char** argv) {
+  Args args("hexmag segment INPUT [options]",
+            "Segment a closed triangle surface by its mean-curvature-flow skeleton: the surface is\n"
+            "remeshed to a working resolution, each vertex gets its medial ball size (distance to\n"
+            "its skeletal point), faces are grouped by skeleton branch and neighbouring groups of\n"
+            "similar thickness merged.  Segments clearly thinner than the mesh average are the\n"
+            "regions of interest (ROIs), magnified by mean size / segment size.");
+  args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
+      .option("output", "FILE", "the working surface coloured by segment (.ply or .off)")
+      .option("json", "FILE", "segments, feature sizes, ROIs and scales as JSON")
+      .option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000")
+      .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
+      .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
+      .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
+      .option("max-scale", "F", "cap on automatic scale factors", "4")
+      .option("merge-ratio", "F", "merge neighbouring segments whose sizes differ by less", "1.6")
+      .flag("sdf", "also measure each segment by the ray-cast shape diameter (independent check)")
+      .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "0.6");
+  if (!args.parse(argc, argv, 2)) return 0;
+  SegmentParams p;
+  p.target_faces = static_cast<int>(args.integer("faces", 0, 2000000));
+  if (p.target_faces > 0 && p.target_faces < 200) throw UsageError("--faces: at least 200 (or 0)");
+  p.min_scale = args.number("min-scale", 1.0, 100.0);
+  p.max_scale = args.number("max-scale", 1.0, 100.0);
+  p.merge_ratio = args.number("merge-ratio", 1.0, 100.0);
+  p.min_roi_aspect = args.number("min-aspect", 0.0, 1000.0);
+  p.ray_cast_sdf = args.has("sdf");
+  const std::string input = args.pos("INPUT");
+  auto fail = [&](const Status& s) {
+    std::cerr << "hexmag segment: " << s.message() << "\n";
+    return 1;
+  };
+  std::vector<StageStats> stages;
+  StageStats read("read"), seg_stats("segment");
+  TriMesh surf;
+  const double t0 = now_seconds();
+  Status s = load_surface(input, surf, SurfaceCheckParams{}, nullptr, &read);
+  if (!s) return fail(s);
+  read.seconds = seconds_since(t0);
+  read.add("faces", surf.F.rows());
+  stages.push_back(read);
+  std::fprintf(stderr, "hexmag segment: remeshing and skeleton of %s...\n", input.c_str());
+  Segmentation seg;
+  s = segment_surface(surf, p, seg, &seg_stats);
+  if (!s) return fail(Status::error(input + ": " + s.message()));
+  stages.push_back(seg_stats);
+  s = select_rois(args.str("roi"), args.all("scale"), p, seg);
+  if (!s) return fail(s);
+
+  std::printf("%s: %zu segments, mean feature size %.5g\n", input.c_str(), seg.segments.size(), seg.mean_feature_size);
+  std::printf("  id  faces   area        feature size  aspect  ROI  scale\n");
+  for (const auto& g : seg.segments)
+    std::printf("  %2d  %6lld  %-10.5g  %-12.5g  %-6.3g  %-3s  %.3g x %.3g x %.3g\n", g.id, g.faces, g.area,
+                g.feature_size, roi_aspect(g), g.roi ? "yes" : "no", g.scale[0], g.scale[1], g.scale[2]);
+  std::printf("%s", format_stage_table(stages).c_str());
+  if (args.has("output")) {
+    const Eigen::MatrixX3i colors = segment_colors(seg);
+    s = write_surface(args.str("output"), seg.surface, &colors);
+    if (!s) return fail(s);
+  }
+  if (args.has("json")) {
+    nlohmann::json segs = nlohmann::json::array();
+    for (const auto& g : seg.segments)
+      segs.push_back({{"id", g.id}, {"faces", g.faces}, {"area", g.area}, {"feature_size", g.feature_size}, {"aspect", roi_aspect(g)},
+                      {"sdf_radius", g.sdf_radius},
+                      {"neighbors", g.neighbors}, {"roi", g.roi}, {"scale", g.scale}});
+    nlohmann::json j{{"input", input},
+                     {"faces", seg.surface.F.rows()},
+                     {"mean_feature_size", seg.mean_feature_size},
+                     {"segments", segs},
+                     {"face_segment", std::vector<int>(seg.face_segment.data(), seg.face_segment.data() + seg.face_segment.size())},
+                     {"stages", to_json(stages)}};
+    s = write_json(args.str("json"), j);
+    if (!s) return fail(s);
+  }
+  return 0;
+}
+
+}  // namespace hexmag::cli

@@ -1,0 +1,89 @@
+#pragma once
+/// @file segment.h
+/// Segmentation of the input surface and regions of interest (paper section 3.1): resample,
+/// mean-curvature-flow skeleton (Tagliasacchi et al. 2012), medial ball size per vertex, segments
+/// from the skeleton's parts of coherent thickness, merged where their feature sizes agree; ROIs
+/// are the segments clearly thinner than the mesh average.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "hexmag/status.h"
+#include "hexmag/types.h"
+
+namespace hexmag {
+
+struct SegmentParams {
+  int target_faces = 8000;         ///< working resolution after isotropic remeshing (0: keep input)
+  double feature_angle_deg = 60;   ///< dihedral angle above which an edge is kept sharp
+  int remesh_iterations = 3;
+  /// CGAL's medially-centred flow (Voronoi poles): better centred skeletons, so better medial
+  /// sizes.  Either way CGAL's flow depends on memory layout: one binary repeats itself from run to
+  /// run, but a second call in the same process can give a slightly different skeleton.
+  bool medially_centered = true;
+  /// Adjacent segments merge while their feature sizes differ by less than this factor; this
+  /// undoes skeleton splits that carry no change of thickness.
+  double merge_ratio = 1.6;
+  double min_area_fraction = 0.005;  ///< smaller segments merge into their widest neighbour
+  /// A segment under this area fraction whose size lies between a thinner and a thicker
+  /// neighbour is a transition band and joins the neighbour nearer in size.
+  double transition_area_fraction = 0.03;
+  /// Automatic ROI: mean feature size / segment feature size >= min_scale.  The paper's rule is
+  /// min_scale = 1 (any segment thinner than average); a factor below 1.25 buys little.
+  double min_scale = 1.25;
+  double max_scale = 4.0;            ///< cap on automatic scale factors
+  /// Automatic ROI also needs roi_aspect >= this: a protrusion (limb, ear, tusk; 1.5 to 15 on
+  /// the public models) rather than the tapering corner of a thick part (a box's corners, 0.2 to
+  /// 0.5), whose medial balls shrink too.
+  double min_roi_aspect = 0.6;
+  /// Also compute the ray-cast shape diameter (Shapira et al. 2008) per face, as an independent
+  /// measure of thickness for each segment (Segment::sdf_radius).
+  bool ray_cast_sdf = false;
+};
+
+struct Segment {
+  int id = 0;
+  long long faces = 0;
+  double area = 0;
+  double feature_size = 0;            ///< mean medial ball size of its faces (s_j)
+  std::vector<int> neighbors;         ///< ids of adjacent segments, increasing
+  /// For each neighbour (same order), the closed loops of surface vertices along the shared
+  /// boundary.
+  std::vector<std::vector<std::vector<int>>> boundary_loops;
+  bool roi = false;
+  std::array<double, 3> scale = {1, 1, 1};  ///< magnification along the ROI box's axes
+  double sdf_radius = 0;              ///< mean ray-cast SDF / 2 of its faces (if computed)
+};
+
+struct Segmentation {
+  TriMesh surface;                    ///< the resampled working surface
+  Eigen::VectorXd vertex_medial;      ///< #V medial ball size (distance to the skeletal point)
+  Eigen::VectorXd face_medial;        ///< #F shape diameter value (mean of its vertices')
+  Eigen::VectorXi face_segment;       ///< #F segment id in 0..#segments-1
+  Eigen::VectorXd face_sdf;           ///< #F ray-cast shape diameter, or empty
+  std::vector<Segment> segments;
+  double mean_feature_size = 0;       ///< s: mean over all faces
+  Eigen::MatrixX3d skeleton_points;   ///< #N x 3
+  std::vector<std::array<int, 2>> skeleton_edges;
+};
+
+/// Segment a closed, manifold, outward surface and pick ROIs automatically.
+/// @param[in] surf  #V x 3, #F x 3 (as check_surface leaves it)
+/// @return error if remeshing or the skeleton fails
+Status segment_surface(const TriMesh& surf, const SegmentParams& params, Segmentation& out,
+                       StageStats* stats = nullptr);
+
+/// Choose ROIs: "none", "auto" (the rule of SegmentParams), or a comma-separated id list; then
+/// apply explicit scales ("ID=2.0" uniform or "ID=9x4x1" along the ROI box's axes), which also
+/// make their segments ROIs.  Errors name the bad id or spec.
+Status select_rois(const std::string& roi, const std::vector<std::string>& scales,
+                   const SegmentParams& params, Segmentation& seg);
+
+/// Elongation of a segment: area / (2 pi s_j^2), the length-to-radius ratio of a tube of radius
+/// s_j with that area.
+double roi_aspect(const Segment& g);
+
+/// One colour per face: ROIs saturated, other segments pale (for a PLY a user can open).
+Eigen::MatrixX3i segment_colors(const Segmentation& seg);
+
+}  // namespace hexmag

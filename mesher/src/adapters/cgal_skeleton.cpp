@@ -1,0 +1,105 @@
+// Adapter: CGAL isotropic remeshing (with sharp edges kept) and the mean-curvature-flow skeleton
+// (Tagliasacchi et al. 2012).  The only file that includes those CGAL headers.
+#include <CGAL/Polygon_mesh_processing/detect_features.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Random.h>
+#include <CGAL/extract_mean_curvature_flow_skeleton.h>
+
+#include <exception>
+#include <map>
+
+#include "cgal_adapters.h"
+
+namespace hexmag::cgal {
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+bool to_mesh(const TriMesh& in, Mesh& m) {
+  std::vector<Mesh::Vertex_index> vi(in.V.rows());
+  for (Eigen::Index i = 0; i < in.V.rows(); ++i)
+    vi[i] = m.add_vertex(Kernel::Point_3(in.V(i, 0), in.V(i, 1), in.V(i, 2)));
+  for (Eigen::Index f = 0; f < in.F.rows(); ++f)
+    if (m.add_face(vi[in.F(f, 0)], vi[in.F(f, 1)], vi[in.F(f, 2)]) == Mesh::null_face()) return false;
+  return true;
+}
+
+void from_mesh(const Mesh& m, TriMesh& out) {
+  std::map<Mesh::Vertex_index, int> id;
+  out.V.resize(static_cast<Eigen::Index>(m.number_of_vertices()), 3);
+  int n = 0;
+  for (auto v : m.vertices()) {
+    const auto& p = m.point(v);
+    out.V.row(n) << p.x(), p.y(), p.z();
+    id[v] = n++;
+  }
+  out.F.resize(static_cast<Eigen::Index>(m.number_of_faces()), 3);
+  int f = 0;
+  for (auto fd : m.faces()) {
+    int k = 0;
+    for (auto v : m.vertices_around_face(m.halfedge(fd))) out.F(f, k++) = id[v];
+    ++f;
+  }
+}
+
+}  // namespace
+
+Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_angle_deg, int iterations,
+                        TriMesh& out) {
+  Mesh m;
+  if (!to_mesh(in, m)) return Status::error("remeshing: the surface is not a manifold triangle mesh");
+  CGAL::get_default_random() = CGAL::Random(20170101);
+  try {
+    auto ecm = m.add_property_map<Mesh::Edge_index, bool>("e:is_constrained", false).first;
+    PMP::detect_sharp_edges(m, feature_angle_deg, ecm);
+    PMP::isotropic_remeshing(faces(m), edge_length, m,
+                             CGAL::parameters::number_of_iterations(iterations)
+                                 .edge_is_constrained_map(ecm)
+                                 .protect_constraints(false)
+                                 .relax_constraints(false));
+    m.collect_garbage();
+  } catch (const std::exception& e) {
+    return Status::error(std::string("remeshing failed: ") + e.what());
+  }
+  from_mesh(m, out);
+  return {};
+}
+
+Status mcf_skeleton(const TriMesh& surf, bool medially_centered, SkeletonGraph& skel) {
+  Mesh m;
+  if (!to_mesh(surf, m)) return Status::error("skeleton: the surface is not a manifold triangle mesh");
+  using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
+  Skeletonization::Skeleton s;
+  // The skeleton's Delaunay step draws from CGAL's global default random generator; reseed it so
+  // that every call, not only the first of a process, gives the same skeleton.
+  CGAL::get_default_random() = CGAL::Random(20170101);
+  try {
+    Skeletonization mcs(m);
+    mcs.set_is_medially_centered(medially_centered);
+    mcs.contract_until_convergence();
+    mcs.convert_to_skeleton(s);
+  } catch (const std::exception& e) {
+    return Status::error(std::string("skeleton extraction failed: ") + e.what());
+  }
+  const auto nv = boost::num_vertices(s);
+  if (nv == 0) return Status::error("skeleton extraction produced an empty skeleton");
+  skel.points.resize(static_cast<Eigen::Index>(nv), 3);
+  skel.vertex_node.assign(surf.V.rows(), -1);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const auto& p = s[v].point;
+    skel.points.row(static_cast<Eigen::Index>(v)) << p.x(), p.y(), p.z();
+    for (auto sv : s[v].vertices) skel.vertex_node[static_cast<std::size_t>(sv)] = static_cast<int>(v);
+  }
+  skel.edges.clear();
+  for (auto e : CGAL::make_range(boost::edges(s)))
+    skel.edges.push_back({static_cast<int>(boost::source(e, s)), static_cast<int>(boost::target(e, s))});
+  for (int n : skel.vertex_node)
+    if (n < 0) return Status::error("skeleton extraction left a surface vertex without a skeletal point");
+  return {};
+}
+
+}  // namespace hexmag::cgal

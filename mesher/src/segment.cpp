@@ -1,0 +1,414 @@
+#include "hexmag/segment.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include "adapters/cgal_adapters.h"
+#include "hexmag/surface_check.h"
+
+namespace hexmag {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int find_root(std::vector<int>& p, int x) {
+  while (p[x] != x) x = p[x] = p[p[x]];
+  return x;
+}
+
+// Skeleton parts of coherent thickness: skeleton edges are taken in increasing order of the
+// radius ratio of their end nodes, and each joins its two clusters while their mean radii (weighted
+// by the surface vertices each node carries) differ by less than max_ratio (Kruskal-style
+// agglomeration along the skeleton).  Plain branch decomposition is not enough: a sphere with a
+// cylinder has a skeleton without a junction, one path whose radius jumps from 1 to 0.15.
+std::vector<int> skeleton_clusters(const cgal::SkeletonGraph& sk, const Eigen::VectorXd& node_sum,
+                                   const Eigen::VectorXd& node_cnt, double max_ratio) {
+  const int n = static_cast<int>(sk.points.rows());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<double> sum(node_sum.data(), node_sum.data() + n), cnt(node_cnt.data(), node_cnt.data() + n);
+  auto mean = [&](int r) { return cnt[r] > 0 ? sum[r] / cnt[r] : -1.0; };
+  auto ratio = [](double a, double b) {
+    if (a < 0 || b < 0) return 1.0;  // a node that carries no vertex joins anything
+    return std::max(a, b) / std::max(1e-300, std::min(a, b));
+  };
+  std::vector<std::pair<double, int>> order;
+  for (size_t e = 0; e < sk.edges.size(); ++e) {
+    const auto& ed = sk.edges[e];
+    order.emplace_back(ratio(mean(ed[0]), mean(ed[1])), static_cast<int>(e));
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [r0, e] : order) {
+    const int a = find_root(parent, sk.edges[e][0]), b = find_root(parent, sk.edges[e][1]);
+    if (a == b || ratio(mean(a), mean(b)) >= max_ratio) continue;
+    parent[a] = b;
+    sum[b] += sum[a];
+    cnt[b] += cnt[a];
+  }
+  std::vector<int> label(n);
+  for (int i = 0; i < n; ++i) label[i] = find_root(parent, i);
+  return label;
+}
+
+struct Region {
+  double medial_sum = 0;  // sum of face medial sizes
+  long long faces = 0;
+  double area = 0;
+  double size() const { return faces ? medial_sum / faces : 0.0; }
+};
+
+// Face adjacency across edges: (face, face) pairs, each edge once.
+std::vector<std::array<int, 2>> face_pairs(const TriMesh& m) {
+  std::map<std::pair<int, int>, int> first;
+  std::vector<std::array<int, 2>> pairs;
+  for (int f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int a = m.F(f, k), b = m.F(f, (k + 1) % 3);
+      if (a > b) std::swap(a, b);
+      auto [it, inserted] = first.emplace(std::make_pair(a, b), f);
+      if (!inserted) pairs.push_back({it->second, f});
+    }
+  return pairs;
+}
+
+// Chains of boundary edges (directed as in the faces of segment a) between segments a and b.
+std::vector<std::vector<int>> boundary_chains(const TriMesh& m, const Eigen::VectorXi& label, int a, int b,
+                                              const std::vector<std::array<int, 2>>& pairs) {
+  std::map<int, int> next;  // directed edge u -> v of a face of a
+  for (const auto& p : pairs) {
+    int f = p[0], g = p[1];
+    if (label[f] == b && label[g] == a) std::swap(f, g);
+    if (label[f] != a || label[g] != b) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int u = m.F(f, k), v = m.F(f, (k + 1) % 3);
+      for (int j = 0; j < 3; ++j)
+        if (m.F(g, j) == v && m.F(g, (j + 1) % 3) == u) next[u] = v;
+    }
+  }
+  std::set<int> has_prev;
+  for (auto [u, v] : next) has_prev.insert(v);
+  std::vector<std::vector<int>> chains;
+  std::set<int> used;
+  auto walk = [&](int s) {
+    std::vector<int> c{s};
+    used.insert(s);
+    int u = s;
+    while (next.count(u)) {
+      const int v = next[u];
+      if (v == s || used.count(v)) break;
+      c.push_back(v);
+      used.insert(v);
+      u = v;
+    }
+    chains.push_back(c);
+  };
+  for (auto [u, v] : next)  // open chains first, from their starts
+    if (!has_prev.count(u) && !used.count(u)) walk(u);
+  for (auto [u, v] : next)
+    if (!used.count(u)) walk(u);
+  return chains;
+}
+
+}  // namespace
+
+Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation& out, StageStats* stats) {
+  if (surf.F.rows() == 0) return Status::error("segmentation: empty surface");
+  if (p.target_faces < 0 || p.merge_ratio < 1 || p.min_scale < 1 || p.max_scale < 1)
+    return Status::error("segmentation: bad parameters (target_faces >= 0, ratios >= 1)");
+  out = Segmentation{};
+  auto t0 = std::chrono::steady_clock::now();
+  // 1. Working resolution.
+  if (p.target_faces > 0) {
+    double area = 0;
+    for (Eigen::Index f = 0; f < surf.F.rows(); ++f)
+      area += 0.5 * (surf.V.row(surf.F(f, 1)) - surf.V.row(surf.F(f, 0)))
+                        .cross(surf.V.row(surf.F(f, 2)) - surf.V.row(surf.F(f, 0)))
+                        .norm();
+    const double edge = std::sqrt(4 * area / (std::sqrt(3.0) * p.target_faces));
+    Status s = cgal::isotropic_remesh(surf, edge, p.feature_angle_deg, p.remesh_iterations, out.surface);
+    if (!s) return s;
+    SurfaceCheckParams cp;
+    cp.self_intersections = false;
+    s = check_surface("remeshed surface", out.surface, cp);
+    if (!s) return Status::error("segmentation: remeshing broke the surface: " + s.message());
+  } else {
+    out.surface = surf;
+  }
+  const double t_remesh = seconds_since(t0);
+  // 2. Skeleton and medial sizes.
+  t0 = std::chrono::steady_clock::now();
+  cgal::SkeletonGraph sk;
+  Status s = cgal::mcf_skeleton(out.surface, p.medially_centered, sk);
+  if (!s) return Status::error("segmentation: " + s.message());
+  const double t_skel = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  const TriMesh& m = out.surface;
+  const int nv = static_cast<int>(m.V.rows()), nf = static_cast<int>(m.F.rows());
+  out.vertex_medial.resize(nv);
+  Eigen::VectorXd node_sum = Eigen::VectorXd::Zero(sk.points.rows()), node_cnt = node_sum;
+  for (int v = 0; v < nv; ++v) {
+    const int n = sk.vertex_node[v];
+    out.vertex_medial[v] = (m.V.row(v) - sk.points.row(n)).norm();
+    node_sum[n] += out.vertex_medial[v];
+    node_cnt[n] += 1;
+  }
+  out.face_medial.resize(nf);
+  for (int f = 0; f < nf; ++f)
+    out.face_medial[f] = (out.vertex_medial[m.F(f, 0)] + out.vertex_medial[m.F(f, 1)] + out.vertex_medial[m.F(f, 2)]) / 3;
+  // 3. Skeleton clusters carried to the faces (majority of the corners; ties to the first corner).
+  const std::vector<int> branch = skeleton_clusters(sk, node_sum, node_cnt, p.merge_ratio);
+  std::vector<int> face_branch(nf);
+  for (int f = 0; f < nf; ++f) {
+    const int a = branch[sk.vertex_node[m.F(f, 0)]], b = branch[sk.vertex_node[m.F(f, 1)]],
+              c = branch[sk.vertex_node[m.F(f, 2)]];
+    face_branch[f] = (b == c && a != b) ? b : a;
+  }
+  // 4. Regions: edge-connected faces of one branch; then merge similar or tiny neighbours.
+  const auto pairs = face_pairs(m);
+  std::vector<int> parent(nf);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& pr : pairs)
+    if (face_branch[pr[0]] == face_branch[pr[1]]) parent[find_root(parent, pr[0])] = find_root(parent, pr[1]);
+  std::vector<double> farea(nf);
+  double total_area = 0;
+  for (int f = 0; f < nf; ++f) {
+    farea[f] = 0.5 * (m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0))).cross(m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).norm();
+    total_area += farea[f];
+  }
+  std::map<int, Region> regions;
+  auto rebuild = [&]() {
+    regions.clear();
+    for (int f = 0; f < nf; ++f) {
+      Region& r = regions[find_root(parent, f)];
+      r.medial_sum += out.face_medial[f];
+      r.faces += 1;
+      r.area += farea[f];
+    }
+  };
+  rebuild();
+  for (bool merged = true; merged;) {
+    merged = false;
+    // shared boundary length per adjacent region pair
+    std::map<std::pair<int, int>, double> shared;
+    for (const auto& pr : pairs) {
+      int a = find_root(parent, pr[0]), b = find_root(parent, pr[1]);
+      if (a == b) continue;
+      if (a > b) std::swap(a, b);
+      shared[{a, b}] += 1.0;
+    }
+    // tiny regions first: into the neighbour with the longest shared boundary
+    for (const auto& [id, r] : regions) {
+      if (r.area >= p.min_area_fraction * total_area) continue;
+      int best = -1;
+      double best_len = -1;
+      for (const auto& [ab, len] : shared)
+        if ((ab.first == id || ab.second == id) && len > best_len) {
+          best_len = len;
+          best = ab.first == id ? ab.second : ab.first;
+        }
+      if (best >= 0) {
+        parent[find_root(parent, id)] = find_root(parent, best);
+        merged = true;
+        break;
+      }
+    }
+    // transition bands: a small region whose size lies between a thinner and a thicker
+    // neighbour is the blend between them, not a feature; it joins the nearer in size (a sphere
+    // with a cylinder left such a ring, 1% of the area, between sizes 0.16 and 0.98)
+    for (const auto& [id, r] : regions) {
+      if (merged || r.area >= p.transition_area_fraction * total_area) continue;
+      double lo = 0, hi = 0;
+      int best = -1;
+      double best_gap = 1e300;
+      for (const auto& [ab, len] : shared) {
+        if (ab.first != id && ab.second != id) continue;
+        const int o = ab.first == id ? ab.second : ab.first;
+        const double so = regions[o].size();
+        if (so < r.size()) lo = 1;
+        if (so > r.size()) hi = 1;
+        const double gap = std::abs(std::log(so / std::max(1e-300, r.size())));
+        if (gap < best_gap) {
+          best_gap = gap;
+          best = o;
+        }
+      }
+      if (lo > 0 && hi > 0 && best >= 0) {
+        parent[find_root(parent, id)] = find_root(parent, best);
+        merged = true;
+      }
+    }
+    if (!merged) {
+      double best_ratio = p.merge_ratio;
+      std::pair<int, int> best{-1, -1};
+      for (const auto& [ab, len] : shared) {
+        const double sa = regions[ab.first].size(), sb = regions[ab.second].size();
+        const double ratio = std::max(sa, sb) / std::max(1e-300, std::min(sa, sb));
+        if (ratio < best_ratio) {
+          best_ratio = ratio;
+          best = ab;
+        }
+      }
+      if (best.first >= 0) {
+        parent[find_root(parent, best.first)] = find_root(parent, best.second);
+        merged = true;
+      }
+    }
+    if (merged) rebuild();
+  }
+  // 5. Segments numbered by their first face.
+  std::map<int, int> seg_of_root;
+  out.face_segment.resize(nf);
+  for (int f = 0; f < nf; ++f) {
+    const int r = find_root(parent, f);
+    auto it = seg_of_root.find(r);
+    if (it == seg_of_root.end()) it = seg_of_root.emplace(r, static_cast<int>(seg_of_root.size())).first;
+    out.face_segment[f] = it->second;
+  }
+  const int ns = static_cast<int>(seg_of_root.size());
+  out.segments.assign(ns, Segment{});
+  double medial_total = 0;
+  for (int f = 0; f < nf; ++f) {
+    Segment& sg = out.segments[out.face_segment[f]];
+    sg.faces += 1;
+    sg.area += farea[f];
+    sg.feature_size += out.face_medial[f];
+    medial_total += out.face_medial[f];
+  }
+  out.mean_feature_size = medial_total / nf;
+  std::vector<std::set<int>> nb(ns);
+  for (const auto& pr : pairs) {
+    const int a = out.face_segment[pr[0]], b = out.face_segment[pr[1]];
+    if (a != b) {
+      nb[a].insert(b);
+      nb[b].insert(a);
+    }
+  }
+  for (int i = 0; i < ns; ++i) {
+    Segment& sg = out.segments[i];
+    sg.id = i;
+    sg.feature_size /= static_cast<double>(sg.faces);
+    sg.neighbors.assign(nb[i].begin(), nb[i].end());
+    for (int j : sg.neighbors) sg.boundary_loops.push_back(boundary_chains(m, out.face_segment, i, j, pairs));
+  }
+  if (p.ray_cast_sdf) {
+    s = cgal::shape_diameter(m, out.face_sdf);
+    if (!s) return Status::error("segmentation: " + s.message());
+    for (int f = 0; f < nf; ++f) out.segments[out.face_segment[f]].sdf_radius += 0.5 * out.face_sdf[f];
+    for (auto& g : out.segments) g.sdf_radius /= static_cast<double>(g.faces);
+  }
+  out.skeleton_points = sk.points;
+  out.skeleton_edges = sk.edges;
+  s = select_rois("auto", {}, p, out);
+  if (!s) return s;
+  if (stats) {
+    stats->seconds = t_remesh + t_skel + seconds_since(t0);
+    stats->add("faces", nf);
+    stats->add("skeleton_nodes", static_cast<double>(sk.points.rows()));
+    stats->add("segments", ns);
+    stats->add("rois", static_cast<double>(std::count_if(out.segments.begin(), out.segments.end(), [](const Segment& g) { return g.roi; })));
+    stats->add("remesh_s", t_remesh);
+    stats->add("skeleton_s", t_skel);
+    stats->add("segment_s", seconds_since(t0));
+  }
+  return {};
+}
+
+double roi_aspect(const Segment& g) {
+  const double pi = std::acos(-1.0);
+  return g.area / (2 * pi * g.feature_size * g.feature_size);
+}
+
+Status select_rois(const std::string& roi, const std::vector<std::string>& scales, const SegmentParams& p,
+                   Segmentation& seg) {
+  const int ns = static_cast<int>(seg.segments.size());
+  for (auto& g : seg.segments) {
+    g.roi = false;
+    g.scale = {1, 1, 1};
+  }
+  auto parse_id = [&](const std::string& t, int& id) {
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end != '\0' || v < 0 || v >= ns) return false;
+    id = static_cast<int>(v);
+    return true;
+  };
+  if (roi == "auto") {
+    for (auto& g : seg.segments) {
+      const double ratio = seg.mean_feature_size / std::max(1e-300, g.feature_size);
+      if (ratio >= p.min_scale && roi_aspect(g) >= p.min_roi_aspect) {
+        g.roi = true;
+        const double f = std::min(ratio, p.max_scale);
+        g.scale = {f, f, f};
+      }
+    }
+  } else if (roi != "none") {
+    std::stringstream ss(roi);
+    std::string t;
+    while (std::getline(ss, t, ',')) {
+      int id;
+      if (!parse_id(t, id))
+        return Status::error("--roi: '" + t + "' is not a segment id (0.." + std::to_string(ns - 1) + ")");
+      Segment& g = seg.segments[id];
+      g.roi = true;
+      const double f = std::clamp(seg.mean_feature_size / std::max(1e-300, g.feature_size), 1.0, p.max_scale);
+      g.scale = {f, f, f};
+    }
+  }
+  for (const auto& spec : scales) {
+    const size_t eq = spec.find('=');
+    int id;
+    if (eq == std::string::npos || !parse_id(spec.substr(0, eq), id))
+      return Status::error("--scale: '" + spec + "' must be ID=FACTOR or ID=AxBxC with a valid segment id");
+    std::array<double, 3> f;
+    std::stringstream vs(spec.substr(eq + 1));
+    std::string part;
+    int k = 0;
+    while (std::getline(vs, part, 'x')) {
+      char* end = nullptr;
+      const double v = std::strtod(part.c_str(), &end);
+      if (k >= 3 || part.empty() || *end != '\0' || !std::isfinite(v) || v < 0.1 || v > 100)
+        return Status::error("--scale: '" + spec + "': factors must be numbers in [0.1, 100]");
+      f[k++] = v;
+    }
+    if (k == 1) f[1] = f[2] = f[0];
+    else if (k != 3) return Status::error("--scale: '" + spec + "': give one factor or three (AxBxC)");
+    seg.segments[id].roi = true;
+    seg.segments[id].scale = f;
+  }
+  return {};
+}
+
+Eigen::MatrixX3i segment_colors(const Segmentation& seg) {
+  const int ns = static_cast<int>(seg.segments.size());
+  std::vector<Eigen::Vector3i> col(ns);
+  for (int i = 0; i < ns; ++i) {
+    const double h = std::fmod(0.11 + 0.618033988749895 * i, 1.0) * 6.0;
+    const double sat = seg.segments[i].roi ? 0.9 : 0.25, val = seg.segments[i].roi ? 0.95 : 0.9;
+    const int k = static_cast<int>(h) % 6;
+    const double fr = h - std::floor(h);
+    const double pp = val * (1 - sat), q = val * (1 - sat * fr), t = val * (1 - sat * (1 - fr));
+    double r = 0, g = 0, b = 0;
+    switch (k) {
+      case 0: r = val, g = t, b = pp; break;
+      case 1: r = q, g = val, b = pp; break;
+      case 2: r = pp, g = val, b = t; break;
+      case 3: r = pp, g = q, b = val; break;
+      case 4: r = t, g = pp, b = val; break;
+      default: r = val, g = pp, b = q;
+    }
+    col[i] = Eigen::Vector3i(static_cast<int>(255 * r), static_cast<int>(255 * g), static_cast<int>(255 * b));
+  }
+  Eigen::MatrixX3i C(seg.face_segment.size(), 3);
+  for (Eigen::Index f = 0; f < C.rows(); ++f) C.row(f) = col[seg.face_segment[f]].transpose();
+  return C;
+}
+
+}  // namespace hexmag

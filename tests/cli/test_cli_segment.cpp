@@ -1,0 +1,150 @@
+// hexmag segment on the public models of libcgal-demo (checks that can fail, no pictures).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli/cli_util.h"
+#include "hexmag/io.h"
+#include "hexmag/shapes.h"
+#include "test_util.h"
+
+using namespace hexmag;
+using test::CliRun;
+using test::read_json;
+using test::run;
+
+namespace {
+
+std::string model(const std::string& name) { return test::data_dir() + "/meshes/" + name + ".off"; }
+
+struct Result {
+  nlohmann::json j;
+  TriMesh surface;
+};
+
+Result segment(const std::string& name, const std::string& extra = "") {
+  Result r;
+  const std::string json = test::tmp_path(name + "_seg.json"), ply = test::tmp_path(name + "_seg.ply");
+  const CliRun c = run("segment " + model(name) + " --json " + json + " -o " + ply + " " + extra);
+  EXPECT_EQ(c.code, 0) << c.err;
+  if (c.code != 0) return r;
+  r.j = read_json(json);
+  EXPECT_TRUE(read_surface(ply, r.surface).ok());
+  return r;
+}
+
+int largest(const nlohmann::json& j) {
+  int best = 0;
+  for (const auto& s : j["segments"])
+    if (s["area"].get<double>() > j["segments"][best]["area"].get<double>()) best = s["id"].get<int>();
+  return best;
+}
+
+int rois(const nlohmann::json& j) {
+  int n = 0;
+  for (const auto& s : j["segments"]) n += s["roi"].get<bool>();
+  return n;
+}
+
+}  // namespace
+
+TEST(CliSegment, EveryPublicModelFinishesAndKeepsItsBody) {
+  for (const char* name : {"bunny00", "fandisk", "anchor"}) {
+    const Result r = segment(name);
+    ASSERT_FALSE(r.j.is_null()) << name;
+    EXPECT_FALSE(r.j["segments"][largest(r.j)]["roi"].get<bool>()) << name << ": the largest segment is an ROI";
+    EXPECT_EQ(r.j["face_segment"].size(), static_cast<size_t>(r.surface.F.rows()));
+  }
+}
+
+TEST(CliSegment, BearEarsAndLimbsAreTheRois) {
+  // Body (with head) is the largest segment, not an ROI; every ROI lies mostly outside the
+  // body's median radius around the body's centroid.  Measured: 6 ROIs, 68-100% of each ROI's
+  // faces outside that radius; the count is not pinned.
+  const Result r = segment("bear");
+  ASSERT_FALSE(r.j.is_null());
+  const int body = largest(r.j);
+  EXPECT_FALSE(r.j["segments"][body]["roi"].get<bool>());
+  EXPECT_GE(rois(r.j), 4);
+  const auto& lab = r.j["face_segment"];
+  auto centroid = [&](Eigen::Index f) {
+    return ((r.surface.V.row(r.surface.F(f, 0)) + r.surface.V.row(r.surface.F(f, 1)) + r.surface.V.row(r.surface.F(f, 2))) / 3).eval();
+  };
+  Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+  std::vector<double> d;
+  int nb = 0;
+  for (Eigen::Index f = 0; f < r.surface.F.rows(); ++f)
+    if (lab[f].get<int>() == body) {
+      c += centroid(f);
+      ++nb;
+    }
+  c /= nb;
+  for (Eigen::Index f = 0; f < r.surface.F.rows(); ++f)
+    if (lab[f].get<int>() == body) d.push_back((centroid(f) - c).norm());
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  const double radius = d[d.size() / 2];
+  for (const auto& s : r.j["segments"]) {
+    if (!s["roi"].get<bool>()) continue;
+    int out = 0, all = 0;
+    for (Eigen::Index f = 0; f < r.surface.F.rows(); ++f)
+      if (lab[f].get<int>() == s["id"].get<int>()) {
+        ++all;
+        out += (centroid(f) - c).norm() > radius;
+      }
+    EXPECT_GE(out, 0.6 * all) << "ROI " << s["id"] << " lies inside the body";
+  }
+}
+
+TEST(CliSegment, ElephantBodyIsNotAnRoiAndThinPartsAre) {
+  const Result r = segment("elephant", "--sdf");
+  ASSERT_FALSE(r.j.is_null());
+  const int body = largest(r.j);
+  EXPECT_FALSE(r.j["segments"][body]["roi"].get<bool>());
+  EXPECT_GE(rois(r.j), 3);
+  // Independent check: every ROI is thinner than the body by the ray-cast shape diameter too.
+  for (const auto& s : r.j["segments"]) {
+    if (s["roi"].get<bool>()) {
+      EXPECT_LT(s["sdf_radius"].get<double>(), r.j["segments"][body]["sdf_radius"].get<double>()) << s["id"];
+    }
+  }
+}
+
+TEST(CliSegment, KnotRoisAreWhereTheTubeIsThinner) {
+  // CGAL's knot.off is not a uniform tube: where the strands cross in the middle it is about
+  // half as thick (skeleton distance 0.04-0.05 against 0.09, ray-cast SDF/2 0.033-0.043 against
+  // 0.087-0.090).  So it has ROIs; the ray-cast SDF, computed independently, must agree.
+  const Result r = segment("knot", "--sdf");
+  ASSERT_FALSE(r.j.is_null());
+  double thick = 0;
+  for (const auto& s : r.j["segments"])
+    if (!s["roi"].get<bool>()) thick = std::max(thick, s["sdf_radius"].get<double>());
+  for (const auto& s : r.j["segments"]) {
+    if (s["roi"].get<bool>()) {
+      EXPECT_LT(s["sdf_radius"].get<double>(), 0.75 * thick) << s["id"];
+    }
+  }
+}
+
+TEST(CliSegment, TwoRunsIdentical) {
+  const std::string a = test::tmp_path("det_a.json"), b = test::tmp_path("det_b.json");
+  ASSERT_EQ(run("segment " + model("bear") + " --json " + a).code, 0);
+  ASSERT_EQ(run("segment " + model("bear") + " --json " + b).code, 0);
+  const auto ja = read_json(a), jb = read_json(b);
+  EXPECT_EQ(ja["face_segment"], jb["face_segment"]);
+  EXPECT_EQ(ja["segments"], jb["segments"]);
+}
+
+TEST(CliSegment, BadInput) {
+  const std::string open = test::tmp_path("open_seg.off");
+  TriMesh s = uv_sphere(1, 16);
+  s.F.conservativeResize(s.F.rows() - 1, 3);
+  ASSERT_TRUE(write_surface(open, s).ok());
+  CliRun r = run("segment " + open);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not closed"), std::string::npos) << r.err;
+  r = run("segment " + model("bear") + " --scale 99=2");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--scale"), std::string::npos) << r.err;
+  EXPECT_EQ(run("segment " + model("bear") + " --faces 10").code, 2);
+  EXPECT_EQ(run("segment " + model("bear") + " --max-scale nan").code, 2);
+}

@@ -1,0 +1,121 @@
+// Segmentation and ROIs (paper section 3.1) on generated shapes of known feature size.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hexmag/segment.h"
+#include "hexmag/shapes.h"
+#include "hexmag/surface_check.h"
+#include "test_util.h"
+
+using namespace hexmag;
+
+namespace {
+
+Segmentation run(const TriMesh& in, SegmentParams p = {}) {
+  TriMesh s = in;
+  EXPECT_TRUE(check_surface("shape", s, SurfaceCheckParams{}).ok());
+  Segmentation seg;
+  const Status st = segment_surface(s, p, seg);
+  EXPECT_TRUE(st.ok()) << st.message();
+  return seg;
+}
+
+int roi_count(const Segmentation& s) {
+  int n = 0;
+  for (const auto& g : s.segments) n += g.roi;
+  return n;
+}
+
+}  // namespace
+
+TEST(Segment, SphereWithCylinderHasTheCylinderAsOnlyRoi) {
+  const double R = 1, r = 0.15, L = 1;
+  SegmentParams p;
+  p.max_scale = 10;
+  const Segmentation seg = run(sphere_with_cylinder(R, r, L, 48), p);
+  ASSERT_EQ(roi_count(seg), 1);
+  const Segment* roi = nullptr;
+  for (const auto& g : seg.segments)
+    if (g.roi) roi = &g;
+  // The ROI is the cylinder: nearly all its faces lie above the junction plane, and it holds most
+  // of the cylinder's faces (the skeleton blends the first radius or so above the junction into
+  // the sphere) and all of its upper half.
+  const double z0 = std::sqrt(R * R - r * r);
+  long long roi_above = 0, cyl = 0, cyl_in_roi = 0;
+  for (Eigen::Index f = 0; f < seg.surface.F.rows(); ++f) {
+    const double z = (seg.surface.V(seg.surface.F(f, 0), 2) + seg.surface.V(seg.surface.F(f, 1), 2) +
+                      seg.surface.V(seg.surface.F(f, 2), 2)) / 3;
+    const bool in_roi = seg.face_segment[f] == roi->id;
+    roi_above += in_roi && z > z0 - 0.05;
+    if (z > z0 + 0.02) {
+      ++cyl;
+      cyl_in_roi += in_roi;
+    }
+    if (z > z0 + L / 2) {
+      EXPECT_TRUE(in_roi) << "upper cylinder face " << f << " at z " << z << " outside the ROI";
+    }
+  }
+  EXPECT_GE(roi_above, 0.95 * roi->faces);
+  ASSERT_GT(cyl, 100);
+  EXPECT_GE(cyl_in_roi, 0.8 * cyl) << cyl_in_roi << " of " << cyl << " cylinder faces in the ROI";
+  // Scale within 30% of the ratio of medial sizes, R / r.
+  EXPECT_NEAR(roi->scale[0], R / r, 0.3 * R / r);
+  EXPECT_NEAR(roi->feature_size, r, 0.35 * r);
+}
+
+TEST(Segment, PlainSphereAndBoxHaveNoRoi) {
+  EXPECT_EQ(roi_count(run(uv_sphere(1.0, 48))), 0);
+  // a box, subdivided so that remeshing has something to work with
+  TriMesh box = test::box_surface(2.0, 1.5, 1.0);
+  EXPECT_EQ(roi_count(run(box)), 0);
+}
+
+TEST(Segment, RepeatedCallsAgreeOnTheRois) {
+  // CGAL's flow depends on the heap, so a second call in one process may move a few labels (the
+  // program itself repeats exactly: see CliSegment.TwoRunsIdentical); the ROIs must not change.
+  const TriMesh s = sphere_with_cylinder(1, 0.2, 0.8, 32);
+  const Segmentation a = run(s), b = run(s);
+  EXPECT_EQ(a.surface.V, b.surface.V);  // remeshing is exact
+  ASSERT_EQ(roi_count(a), roi_count(b));
+  for (size_t i = 0; i < a.segments.size() && i < b.segments.size(); ++i) {
+    if (a.segments[i].roi) {
+      EXPECT_NEAR(a.segments[i].scale[0], b.segments[i].scale[0], 0.05 * a.segments[i].scale[0]);
+    }
+  }
+}
+
+TEST(Segment, NeighboursAndBoundaryLoops) {
+  const Segmentation seg = run(sphere_with_cylinder(1, 0.15, 1, 48));
+  ASSERT_EQ(seg.segments.size(), 2u);
+  const Segment& a = seg.segments[0];
+  ASSERT_EQ(a.neighbors, std::vector<int>{1});
+  ASSERT_EQ(a.boundary_loops.size(), 1u);
+  ASSERT_EQ(a.boundary_loops[0].size(), 1u);  // one closed loop around the cylinder
+  const auto& loop = a.boundary_loops[0][0];
+  EXPECT_GT(loop.size(), 10u);
+  // The loop circles the cylinder: its vertices lie at about the cylinder radius from the axis.
+  for (int v : loop) {
+    const double rho = std::hypot(seg.surface.V(v, 0), seg.surface.V(v, 1));
+    EXPECT_LT(rho, 0.5);
+  }
+}
+
+TEST(Segment, UserRoisAndScales) {
+  Segmentation seg = run(sphere_with_cylinder(1, 0.15, 1, 32));
+  const SegmentParams p;
+  ASSERT_TRUE(select_rois("none", {}, p, seg).ok());
+  EXPECT_EQ(roi_count(seg), 0);
+  ASSERT_TRUE(select_rois("0", {"1=9x4x1"}, p, seg).ok());
+  EXPECT_TRUE(seg.segments[0].roi);
+  EXPECT_TRUE(seg.segments[1].roi);
+  EXPECT_EQ(seg.segments[1].scale, (std::array<double, 3>{9, 4, 1}));
+  ASSERT_TRUE(select_rois("none", {"1=2.5"}, p, seg).ok());
+  EXPECT_EQ(seg.segments[1].scale, (std::array<double, 3>{2.5, 2.5, 2.5}));
+  EXPECT_FALSE(select_rois("7", {}, p, seg).ok());
+  EXPECT_FALSE(select_rois("x", {}, p, seg).ok());
+  EXPECT_FALSE(select_rois("none", {"1=2x3"}, p, seg).ok());
+  EXPECT_FALSE(select_rois("none", {"1=abc"}, p, seg).ok());
+  EXPECT_FALSE(select_rois("none", {"1=1e9"}, p, seg).ok());
+  EXPECT_FALSE(select_rois("none", {"9=2"}, p, seg).ok());
+}
