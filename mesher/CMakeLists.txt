@@ -8,7 +8,8 @@ add_library(hexmag_adapters STATIC
   src/adapters/openmesh_read.cpp
   src/adapters/cgal_self_intersect.cpp
   src/adapters/cgal_skeleton.cpp
-  src/adapters/cgal_sdf.cpp)
+  src/adapters/cgal_sdf.cpp
+  src/adapters/cgal_graphcut.cpp)
 target_include_directories(hexmag_adapters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_adapters PRIVATE hexmag_types OpenMeshCore CGAL::CGAL)
 
@@ -24,3 +25,5 @@ add_library(hexmag_mesher STATIC
   src/segment.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
+# Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.
+set_source_files_properties(src/adapters/cgal_graphcut.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -194,74 +194,142 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     }
   };
   rebuild();
-  for (bool merged = true; merged;) {
-    merged = false;
-    // shared boundary length per adjacent region pair
-    std::map<std::pair<int, int>, double> shared;
+  auto merge_regions = [&]() {
+    for (bool merged = true; merged;) {
+      merged = false;
+      // shared boundary length per adjacent region pair
+      std::map<std::pair<int, int>, double> shared;
+      for (const auto& pr : pairs) {
+        int a = find_root(parent, pr[0]), b = find_root(parent, pr[1]);
+        if (a == b) continue;
+        if (a > b) std::swap(a, b);
+        shared[{a, b}] += 1.0;
+      }
+      // tiny regions first: into the neighbour with the longest shared boundary
+      for (const auto& [id, r] : regions) {
+        if (r.area >= p.min_area_fraction * total_area) continue;
+        int best = -1;
+        double best_len = -1;
+        for (const auto& [ab, len] : shared)
+          if ((ab.first == id || ab.second == id) && len > best_len) {
+            best_len = len;
+            best = ab.first == id ? ab.second : ab.first;
+          }
+        if (best >= 0) {
+          parent[find_root(parent, id)] = find_root(parent, best);
+          merged = true;
+          break;
+        }
+      }
+      // transition bands: a small region whose size lies between a thinner and a thicker
+      // neighbour is the blend between them, not a feature; it joins the nearer in size (a sphere
+      // with a cylinder left such a ring, 1% of the area, between sizes 0.16 and 0.98)
+      for (const auto& [id, r] : regions) {
+        if (merged || r.area >= p.transition_area_fraction * total_area) continue;
+        double lo = 0, hi = 0;
+        int best = -1;
+        double best_gap = 1e300;
+        for (const auto& [ab, len] : shared) {
+          if (ab.first != id && ab.second != id) continue;
+          const int o = ab.first == id ? ab.second : ab.first;
+          const double so = regions[o].size();
+          if (so < r.size()) lo = 1;
+          if (so > r.size()) hi = 1;
+          const double gap = std::abs(std::log(so / std::max(1e-300, r.size())));
+          if (gap < best_gap) {
+            best_gap = gap;
+            best = o;
+          }
+        }
+        if (lo > 0 && hi > 0 && best >= 0) {
+          parent[find_root(parent, id)] = find_root(parent, best);
+          merged = true;
+        }
+      }
+      if (!merged) {
+        double best_ratio = p.merge_ratio;
+        std::pair<int, int> best{-1, -1};
+        for (const auto& [ab, len] : shared) {
+          const double sa = regions[ab.first].size(), sb = regions[ab.second].size();
+          const double ratio = std::max(sa, sb) / std::max(1e-300, std::min(sa, sb));
+          if (ratio < best_ratio) {
+            best_ratio = ratio;
+            best = ab;
+          }
+        }
+        if (best.first >= 0) {
+          parent[find_root(parent, best.first)] = find_root(parent, best.second);
+          merged = true;
+        }
+      }
+      if (merged) rebuild();
+    }
+  };
+  merge_regions();
+  // 4b. Smooth the boundaries the skeleton correspondence leaves ragged: an alpha-expansion graph
+  // cut over the faces, each free to take its region's label or a neighbouring region's, with
+  // data cost |log(medial / region size)| and a cut cost per edge of smoothing x (edge length /
+  // mean length), lowered along concave creases, where a segment boundary belongs.
+  if (p.smoothing > 0 && regions.size() > 1) {
+    std::map<int, int> index;
+    std::vector<double> size;
+    for (const auto& [root, r] : regions) {
+      index[root] = static_cast<int>(size.size());
+      size.push_back(r.size());
+    }
+    const int nr = static_cast<int>(size.size());
+    std::vector<std::set<int>> region_nb(nr);
+    std::vector<std::size_t> labels(nf);
+    for (int f = 0; f < nf; ++f) labels[f] = static_cast<std::size_t>(index[find_root(parent, f)]);
     for (const auto& pr : pairs) {
-      int a = find_root(parent, pr[0]), b = find_root(parent, pr[1]);
-      if (a == b) continue;
-      if (a > b) std::swap(a, b);
-      shared[{a, b}] += 1.0;
-    }
-    // tiny regions first: into the neighbour with the longest shared boundary
-    for (const auto& [id, r] : regions) {
-      if (r.area >= p.min_area_fraction * total_area) continue;
-      int best = -1;
-      double best_len = -1;
-      for (const auto& [ab, len] : shared)
-        if ((ab.first == id || ab.second == id) && len > best_len) {
-          best_len = len;
-          best = ab.first == id ? ab.second : ab.first;
-        }
-      if (best >= 0) {
-        parent[find_root(parent, id)] = find_root(parent, best);
-        merged = true;
-        break;
+      const int a = static_cast<int>(labels[pr[0]]), b = static_cast<int>(labels[pr[1]]);
+      if (a != b) {
+        region_nb[a].insert(b);
+        region_nb[b].insert(a);
       }
     }
-    // transition bands: a small region whose size lies between a thinner and a thicker
-    // neighbour is the blend between them, not a feature; it joins the nearer in size (a sphere
-    // with a cylinder left such a ring, 1% of the area, between sizes 0.16 and 0.98)
-    for (const auto& [id, r] : regions) {
-      if (merged || r.area >= p.transition_area_fraction * total_area) continue;
-      double lo = 0, hi = 0;
-      int best = -1;
-      double best_gap = 1e300;
-      for (const auto& [ab, len] : shared) {
-        if (ab.first != id && ab.second != id) continue;
-        const int o = ab.first == id ? ab.second : ab.first;
-        const double so = regions[o].size();
-        if (so < r.size()) lo = 1;
-        if (so > r.size()) hi = 1;
-        const double gap = std::abs(std::log(so / std::max(1e-300, r.size())));
-        if (gap < best_gap) {
-          best_gap = gap;
-          best = o;
-        }
-      }
-      if (lo > 0 && hi > 0 && best >= 0) {
-        parent[find_root(parent, id)] = find_root(parent, best);
-        merged = true;
-      }
+    std::vector<std::vector<double>> cost(nr, std::vector<double>(nf, 1e6));
+    for (int f = 0; f < nf; ++f) {
+      const int own = static_cast<int>(labels[f]);
+      const double mf = std::max(out.face_medial[f], 1e-300);
+      cost[own][f] = std::abs(std::log(mf / std::max(size[own], 1e-300)));
+      // leaving its region costs a face a fixed penalty too: the cut smooths boundaries, it does
+      // not re-cluster by thickness (without it a box's tapering corners grew into ROIs)
+      for (int o : region_nb[own]) cost[o][f] = p.relabel_cost + std::abs(std::log(mf / std::max(size[o], 1e-300)));
     }
-    if (!merged) {
-      double best_ratio = p.merge_ratio;
-      std::pair<int, int> best{-1, -1};
-      for (const auto& [ab, len] : shared) {
-        const double sa = regions[ab.first].size(), sb = regions[ab.second].size();
-        const double ratio = std::max(sa, sb) / std::max(1e-300, std::min(sa, sb));
-        if (ratio < best_ratio) {
-          best_ratio = ratio;
-          best = ab;
-        }
-      }
-      if (best.first >= 0) {
-        parent[find_root(parent, best.first)] = find_root(parent, best.second);
-        merged = true;
-      }
+    std::vector<std::pair<std::size_t, std::size_t>> edges;
+    std::vector<double> ecost;
+    double mean_len = 0;
+    std::vector<double> lens;
+    auto normal = [&](int f) {
+      return Eigen::Vector3d((m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0))).cross(m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).normalized());
+    };
+    auto centre = [&](int f) {
+      return Eigen::Vector3d(((m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))) / 3).transpose());
+    };
+    for (const auto& pr : pairs) {
+      int shared_v[2], k = 0;
+      for (int i = 0; i < 3 && k < 2; ++i)
+        for (int j = 0; j < 3; ++j)
+          if (m.F(pr[0], i) == m.F(pr[1], j) && k < 2) shared_v[k++] = m.F(pr[0], i);
+      lens.push_back((m.V.row(shared_v[0]) - m.V.row(shared_v[1])).norm());
+      mean_len += lens.back();
     }
-    if (merged) rebuild();
+    mean_len /= std::max<size_t>(1, lens.size());
+    for (size_t e = 0; e < pairs.size(); ++e) {
+      const int f = pairs[e][0], g = pairs[e][1];
+      const Eigen::Vector3d nf_ = normal(f), ng = normal(g);
+      const bool concave = (centre(g) - centre(f)).dot(nf_) > 0;
+      const double w = concave ? 0.5 * (1 + nf_.dot(ng)) : 1.0;
+      edges.emplace_back(static_cast<std::size_t>(f), static_cast<std::size_t>(g));
+      ecost.push_back(p.smoothing * lens[e] / mean_len * std::max(w, 0.05));
+    }
+    cgal::alpha_expansion(edges, ecost, cost, labels);
+    std::iota(parent.begin(), parent.end(), 0);
+    for (const auto& pr : pairs)
+      if (labels[pr[0]] == labels[pr[1]]) parent[find_root(parent, pr[0])] = find_root(parent, pr[1]);
+    rebuild();
+    merge_regions();
   }
   // 5. Segments numbered by their first face.
   std::map<int, int> seg_of_root;

@@ -24,6 +24,9 @@ struct SegmentParams {
   /// Adjacent segments merge while their feature sizes differ by less than this factor; this
   /// undoes skeleton splits that carry no change of thickness.
   double merge_ratio = 1.6;
+  /// Weight of the boundary length in the graph cut that smooths segment boundaries (0: off).
+  double smoothing = 1.0;
+  double relabel_cost = 0.5;  ///< graph-cut cost for a face to leave its region (log-size units)
   double min_area_fraction = 0.005;  ///< smaller segments merge into their widest neighbour
   /// A segment under this area fraction whose size lies between a thinner and a thicker
   /// neighbour is a transition band and joins the neighbour nearer in size.

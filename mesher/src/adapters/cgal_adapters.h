@@ -2,6 +2,8 @@
 // Entry points of the CGAL adapter files, declared with Eigen types only so that no CGAL header
 // leaks into the rest of the code.
 #include <array>
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "hexmag/status.h"
@@ -28,6 +30,12 @@ Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_an
 /// Raw ray-cast shape diameter per face (CGAL sdf_values, no normalization): a diameter in mesh
 /// units, 0 where no ray hit.
 Status shape_diameter(const TriMesh& surf, Eigen::VectorXd& sdf);
+
+/// Alpha-expansion graph cut: labels minimizing sum of label_costs[label][v] plus edge_costs[e]
+/// for every edge whose ends differ.  labels holds the start and receives the result.
+double alpha_expansion(const std::vector<std::pair<std::size_t, std::size_t>>& edges,
+                       const std::vector<double>& edge_costs, const std::vector<std::vector<double>>& label_costs,
+                       std::vector<std::size_t>& labels);
 
 /// Mean-curvature-flow skeleton (CGAL, Tagliasacchi et al. 2012) of a closed manifold surface.
 /// With medially_centered the flow is pulled towards the Voronoi poles (CGAL's default).  The
