@@ -103,7 +103,6 @@ Status assemble(const HexMesh& mesh, const Material& mat, const AssemblyParams& 
   const int threads = params.threads > 0 ? params.threads
                                          : std::max(1u, std::thread::hardware_concurrency());
   const int* outer = K.outerIndexPtr();
-  const int* inner = K.innerIndexPtr();
   double* kv = K.valuePtr();
   double* mv = M ? M->valuePtr() : nullptr;
   std::vector<int> bad(threads, -1);
@@ -117,7 +116,6 @@ Status assemble(const HexMesh& mesh, const Material& mat, const AssemblyParams& 
       for (int i = 0; i < 3; ++i) values[start + i] += E(3 * la + i, 3 * lb + j);
     }
   };
-  (void)inner;
   for (const auto& group : groups) {
     auto work = [&](int t) {
       ElementMatrix Ke, Me;
