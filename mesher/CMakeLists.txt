@@ -9,9 +9,10 @@ add_library(hexmag_adapters STATIC
   src/adapters/cgal_self_intersect.cpp
   src/adapters/cgal_skeleton.cpp
   src/adapters/cgal_sdf.cpp
-  src/adapters/cgal_graphcut.cpp)
+  src/adapters/cgal_graphcut.cpp
+  src/adapters/tetgen_tetrahedralize.cpp)
 target_include_directories(hexmag_adapters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hexmag_adapters PRIVATE hexmag_types OpenMeshCore CGAL::CGAL)
+target_link_libraries(hexmag_adapters PRIVATE hexmag_types OpenMeshCore CGAL::CGAL TetGen::TetGen)
 
 add_library(hexmag_mesher STATIC
   src/text_io.cpp
@@ -22,7 +23,8 @@ add_library(hexmag_mesher STATIC
   src/aabb.cpp
   src/quality.cpp
   src/shapes.cpp
-  src/segment.cpp)
+  src/segment.cpp
+  src/tet_volumes.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.
