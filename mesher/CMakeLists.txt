@@ -24,7 +24,8 @@ add_library(hexmag_mesher STATIC
   src/quality.cpp
   src/shapes.cpp
   src/segment.cpp
-  src/tet_volumes.cpp)
+  src/tet_volumes.cpp
+  src/roi_box.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.

@@ -39,3 +39,4 @@ gtest_discover_tests(test_fem_reference TEST_FILTER "*Slow*" TEST_SUFFIX "_slow"
 hexmag_test(test_fem_convergence unit fem/test_fem_convergence.cpp LIBS hexmag_fem)
 hexmag_test(test_segment unit mesher/test_segment.cpp LIBS hexmag_mesher)
 hexmag_test(test_tetrahedralize unit mesher/test_tetrahedralize.cpp LIBS hexmag_mesher)
+hexmag_test(test_roi_box unit mesher/test_roi_box.cpp LIBS hexmag_mesher)
