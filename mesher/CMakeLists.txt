@@ -10,7 +10,8 @@ add_library(hexmag_adapters STATIC
   src/adapters/cgal_skeleton.cpp
   src/adapters/cgal_sdf.cpp
   src/adapters/cgal_graphcut.cpp
-  src/adapters/tetgen_tetrahedralize.cpp)
+  src/adapters/tetgen_tetrahedralize.cpp
+  src/adapters/cgal_arap.cpp)
 target_include_directories(hexmag_adapters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_adapters PRIVATE hexmag_types OpenMeshCore CGAL::CGAL TetGen::TetGen)
 
@@ -25,7 +26,8 @@ add_library(hexmag_mesher STATIC
   src/shapes.cpp
   src/segment.cpp
   src/tet_volumes.cpp
-  src/roi_box.cpp)
+  src/roi_box.cpp
+  src/magnify.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.

@@ -40,3 +40,4 @@ hexmag_test(test_fem_convergence unit fem/test_fem_convergence.cpp LIBS hexmag_f
 hexmag_test(test_segment unit mesher/test_segment.cpp LIBS hexmag_mesher)
 hexmag_test(test_tetrahedralize unit mesher/test_tetrahedralize.cpp LIBS hexmag_mesher)
 hexmag_test(test_roi_box unit mesher/test_roi_box.cpp LIBS hexmag_mesher)
+hexmag_test(test_magnify unit mesher/test_magnify.cpp LIBS hexmag_mesher)

@@ -37,6 +37,12 @@ double alpha_expansion(const std::vector<std::pair<std::size_t, std::size_t>>& e
                        const std::vector<double>& edge_costs, const std::vector<std::vector<double>>& label_costs,
                        std::vector<std::size_t>& labels);
 
+/// As-rigid-as-possible deformation (CGAL Surface_mesh_deformation): the vertices of `region`
+/// move, those of `control` (a subset) go to `targets` (#control x 3), all others stay fixed.
+/// @param[out] out  #V x 3 deformed positions
+Status arap_deform(const TriMesh& surf, const std::vector<int>& region, const std::vector<int>& control,
+                   const Eigen::MatrixX3d& targets, int iterations, double tolerance, Eigen::MatrixX3d& out);
+
 /// Mean-curvature-flow skeleton (CGAL, Tagliasacchi et al. 2012) of a closed manifold surface.
 /// With medially_centered the flow is pulled towards the Voronoi poles (CGAL's default).  The
 /// result depends on the heap layout (measured: two calls on one input in one process gave 48 and
