@@ -36,11 +36,12 @@ TEST(RoiBox, CylinderBoxStandsOnTheJunction) {
   RoiBox box;
   const Status s = roi_box(seg, roi, box);
   ASSERT_TRUE(s.ok()) << s.message();
-  // n along +z, base near the junction plane z0, the rectangle a little wider than the cylinder
-  // (the segment boundary dips onto the sphere on one side: measured half-widths 0.21 and 0.18,
-  // centre 0.05 off the axis), the top at the cap.
+  // n along +z, base near the junction plane z0, the rectangle a little wider than the cylinder,
+  // the top at the cap.  The segment boundary dips onto the sphere on one side, by an amount
+  // that moves with CGAL's heap-dependent skeleton: measured n.z 0.976 to 0.999, half-widths
+  // 0.18-0.21, centre up to 0.05 off the axis.
   const double z0 = std::sqrt(1 - 0.15 * 0.15);
-  EXPECT_GT(box.axes.col(2).z(), 0.99);
+  EXPECT_GT(box.axes.col(2).z(), 0.95);
   EXPECT_NEAR(box.centre.x(), 0.0, 0.08);
   EXPECT_NEAR(box.centre.y(), 0.0, 0.08);
   EXPECT_NEAR(box.centre.z(), z0, 0.25);
