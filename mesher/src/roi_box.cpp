@@ -36,36 +36,39 @@ Status roi_box(const Segmentation& seg, int roi, RoiBox& box) {
   double side = 0;
   for (int v : verts) side += (V.row(v).transpose() - c).dot(n);
   if (side < 0) n = -n;
-  // in-plane principal axes of the projected ROI vertices
-  Eigen::Matrix3d pc = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d pm = Eigen::Vector3d::Zero();
+  // Height first; the rectangle then comes from the vertices above a tenth of it, since the ones
+  // at the foot are where the segment boundary dips onto the neighbour, and they skewed the
+  // rectangle of a sphere's cylinder by up to 0.1 off its axis.
+  double h = 0;
+  for (int v : verts) h = std::max(h, (V.row(v).transpose() - c).dot(n));
+  if (!(h > 0)) return Status::error("roi box: segment " + std::to_string(roi) + " does not rise above its boundary plane");
   std::vector<Eigen::Vector3d> proj;
+  Eigen::Vector3d pm = Eigen::Vector3d::Zero();
   for (int v : verts) {
     const Eigen::Vector3d d = V.row(v).transpose() - c;
+    if (d.dot(n) < 0.1 * h) continue;
     proj.push_back(d - d.dot(n) * n);
     pm += proj.back();
   }
   pm /= static_cast<double>(proj.size());
+  Eigen::Matrix3d pc = Eigen::Matrix3d::Zero();
   for (const auto& q : proj) pc += (q - pm) * (q - pm).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(pc);
   Eigen::Vector3d u = es.eigenvectors().col(2);  // largest spread
   u = (u - u.dot(n) * n).normalized();
   const Eigen::Vector3d w = n.cross(u);
-  double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300, h = 0;
-  for (int v : verts) {
-    const Eigen::Vector3d d = V.row(v).transpose() - c;
-    umin = std::min(umin, d.dot(u));
-    umax = std::max(umax, d.dot(u));
-    vmin = std::min(vmin, d.dot(w));
-    vmax = std::max(vmax, d.dot(w));
-    h = std::max(h, d.dot(n));
+  double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+  for (const auto& q : proj) {
+    umin = std::min(umin, q.dot(u));
+    umax = std::max(umax, q.dot(u));
+    vmin = std::min(vmin, q.dot(w));
+    vmax = std::max(vmax, q.dot(w));
   }
   box.axes.col(0) = u;
   box.axes.col(1) = w;
   box.axes.col(2) = n;
   box.centre = c + 0.5 * (umin + umax) * u + 0.5 * (vmin + vmax) * w;
   box.extent = Eigen::Vector3d(0.5 * (umax - umin), 0.5 * (vmax - vmin), h);
-  if (!(h > 0)) return Status::error("roi box: segment " + std::to_string(roi) + " does not rise above its boundary plane");
   return {};
 }
 

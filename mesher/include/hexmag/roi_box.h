@@ -18,8 +18,9 @@ struct RoiBox {
 };
 
 /// Box of ROI segment `roi`: P fitted by least squares to the boundary shared with the neighbour
-/// of largest feature size; the ROI's vertices projected on P give the rectangle (oriented by
-/// their principal axes in P) and the largest distance from P the height.
+/// of largest feature size; the largest distance of the ROI's vertices from P is the height, and
+/// those above a tenth of it, projected on P, give the rectangle (oriented by their principal
+/// axes in P).
 /// @return error if the segment has no neighbour (nothing to anchor the box to)
 Status roi_box(const Segmentation& seg, int roi, RoiBox& box);
 
