@@ -70,6 +70,7 @@ HexTopology hex_topology(const HexMesh& mesh) {
     for (int k = 0; k < 4; ++k) verts[k] = mesh.H(fr[i].hex, kHexFaces[fr[i].local][k]);
     t.faces.push_back(verts);
     t.face_hex.push_back({fr[i].hex, j - i >= 2 ? fr[i + 1].hex : -1});
+    t.face_local.push_back(fr[i].local);
     if (j - i > 2) t.nonmanifold_faces.push_back(q);
     for (size_t k = i; k < j; ++k) t.hex_faces[fr[k].hex][fr[k].local] = q;
     i = j;
@@ -103,15 +104,19 @@ HexTopology hex_topology(const HexMesh& mesh) {
   t.edge_on_boundary.assign(t.edges.size(), 0);
   t.vertex_on_boundary.assign(nv, 0);
   for (int q : t.boundary_faces) {
-    const int h = t.face_hex[q][0];
-    int local = 0;
-    while (t.hex_faces[h][local] != q) ++local;
-    for (int e = 0; e < 12; ++e)
-      if (kHexEdgeFaces[e][0] == local || kHexEdgeFaces[e][1] == local)
-        t.edge_on_boundary[t.hex_edges[h][e]] = 1;
+    for (int e : hex_face_edges(t, q)) t.edge_on_boundary[e] = 1;
     for (int v : t.faces[q]) t.vertex_on_boundary[v] = 1;
   }
   return t;
+}
+
+std::array<int, 4> hex_face_edges(const HexTopology& t, int q) {
+  const int h = t.face_hex[q][0], local = t.face_local[q];
+  std::array<int, 4> out{};
+  int n = 0;
+  for (int k = 0; k < 12; ++k)
+    if (kHexEdgeFaces[k][0] == local || kHexEdgeFaces[k][1] == local) out[n++] = t.hex_edges[h][k];
+  return out;
 }
 
 }  // namespace hexmag

@@ -76,15 +76,6 @@ long long base_complex_components(const HexMesh& mesh, const HexTopology& t,
     const int a = t.hex_faces[h][kHexEdgeFaces[k][0]], b = t.hex_faces[h][kHexEdgeFaces[k][1]];
     return a == q ? b : a;
   };
-  // Unique edges of a unique face, through one of its hexes.
-  auto face_edges = [&](int q, int out[4]) {
-    const int h = t.face_hex[q][0];
-    int local = 0;
-    while (t.hex_faces[h][local] != q) ++local;
-    int n = 0;
-    for (int k = 0; k < 12; ++k)
-      if (kHexEdgeFaces[k][0] == local || kHexEdgeFaces[k][1] == local) out[n++] = t.hex_edges[h][k];
-  };
   for (int h = 0; h < nh; ++h)
     for (int k = 0; k < 12; ++k) {
       const int e = t.hex_edges[h][k];
@@ -100,9 +91,7 @@ long long base_complex_components(const HexMesh& mesh, const HexTopology& t,
   while (!queue.empty()) {
     const int q = queue.back();
     queue.pop_back();
-    int edges[4];
-    face_edges(q, edges);
-    for (int e : edges) {
+    for (int e : hex_face_edges(t, q)) {
       if (singular[e] || t.edge_on_boundary[e] || t.edge_valence[e] != 4) continue;
       // Around a regular interior edge: q -> (hex a) -> g -> (hex across g) -> opposite face.
       const int a = t.face_hex[q][0];

@@ -26,6 +26,8 @@ struct HexTopology {
   std::vector<std::array<int, 4>> faces;
   /// #Q x 2: the hexes on either side of each face; [1] is -1 on the boundary.
   std::vector<std::array<int, 2>> face_hex;
+  /// #Q: which local face of face_hex[q][0] the face is.
+  std::vector<int> face_local;
   /// #H x 6: the unique face of each local face.
   std::vector<std::array<int, 6>> hex_faces;
   /// #E x 2 vertex indices of each unique edge (smaller index first).
@@ -43,6 +45,9 @@ struct HexTopology {
   /// Faces shared by more than two hexes (a broken mesh); empty for a valid mesh.
   std::vector<int> nonmanifold_faces;
 };
+
+/// The 4 unique edges of unique face q.
+std::array<int, 4> hex_face_edges(const HexTopology& t, int q);
 
 /// Remove the vertices no hexahedron uses and renumber the rest in their order.
 /// @param[in,out] mesh  #V x 3, #H x 8

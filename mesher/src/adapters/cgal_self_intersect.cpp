@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "cgal_adapters.h"
+#include "cgal_surface_mesh.h"
 
 namespace hexmag::cgal {
 namespace {
@@ -35,11 +36,8 @@ struct CountingIterator {
 
 long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs) {
   Mesh m;
-  std::vector<Mesh::Vertex_index> vi(surf.V.rows());
-  for (Eigen::Index i = 0; i < surf.V.rows(); ++i)
-    vi[i] = m.add_vertex(K::Point_3(surf.V(i, 0), surf.V(i, 1), surf.V(i, 2)));
-  for (Eigen::Index f = 0; f < surf.F.rows(); ++f)
-    m.add_face(vi[surf.F(f, 0)], vi[surf.F(f, 1)], vi[surf.F(f, 2)]);
+  // Callers pass closed manifold surfaces (check_surface tests manifoldness first).
+  if (!to_surface_mesh(surf, m)) return max_pairs;
   namespace PMP = CGAL::Polygon_mesh_processing;
   if (!PMP::does_self_intersect(m)) return 0;
   long long n = 0;

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "cgal_adapters.h"
+#include "cgal_surface_mesh.h"
 
 namespace hexmag::cgal {
 namespace {
@@ -18,15 +19,6 @@ namespace {
 using Kernel = CGAL::Simple_cartesian<double>;
 using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
 namespace PMP = CGAL::Polygon_mesh_processing;
-
-bool to_mesh(const TriMesh& in, Mesh& m) {
-  std::vector<Mesh::Vertex_index> vi(in.V.rows());
-  for (Eigen::Index i = 0; i < in.V.rows(); ++i)
-    vi[i] = m.add_vertex(Kernel::Point_3(in.V(i, 0), in.V(i, 1), in.V(i, 2)));
-  for (Eigen::Index f = 0; f < in.F.rows(); ++f)
-    if (m.add_face(vi[in.F(f, 0)], vi[in.F(f, 1)], vi[in.F(f, 2)]) == Mesh::null_face()) return false;
-  return true;
-}
 
 void from_mesh(const Mesh& m, TriMesh& out) {
   std::map<Mesh::Vertex_index, int> id;
@@ -51,7 +43,7 @@ void from_mesh(const Mesh& m, TriMesh& out) {
 Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_angle_deg, int iterations,
                         TriMesh& out) {
   Mesh m;
-  if (!to_mesh(in, m)) return Status::error("remeshing: the surface is not a manifold triangle mesh");
+  if (!to_surface_mesh(in, m)) return Status::error("remeshing: the surface is not a manifold triangle mesh");
   CGAL::get_default_random() = CGAL::Random(20170101);
   try {
     auto ecm = m.add_property_map<Mesh::Edge_index, bool>("e:is_constrained", false).first;
@@ -71,7 +63,7 @@ Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_an
 
 Status mcf_skeleton(const TriMesh& surf, bool medially_centered, SkeletonGraph& skel) {
   Mesh m;
-  if (!to_mesh(surf, m)) return Status::error("skeleton: the surface is not a manifold triangle mesh");
+  if (!to_surface_mesh(surf, m)) return Status::error("skeleton: the surface is not a manifold triangle mesh");
   using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
   Skeletonization::Skeleton s;
   // The skeleton's Delaunay step draws from CGAL's global default random generator; reseed it so
