@@ -340,32 +340,8 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     if (it == seg_of_root.end()) it = seg_of_root.emplace(r, static_cast<int>(seg_of_root.size())).first;
     out.face_segment[f] = it->second;
   }
-  const int ns = static_cast<int>(seg_of_root.size());
-  out.segments.assign(ns, Segment{});
-  double medial_total = 0;
-  for (int f = 0; f < nf; ++f) {
-    Segment& sg = out.segments[out.face_segment[f]];
-    sg.faces += 1;
-    sg.area += farea[f];
-    sg.feature_size += out.face_medial[f];
-    medial_total += out.face_medial[f];
-  }
-  out.mean_feature_size = medial_total / nf;
-  std::vector<std::set<int>> nb(ns);
-  for (const auto& pr : pairs) {
-    const int a = out.face_segment[pr[0]], b = out.face_segment[pr[1]];
-    if (a != b) {
-      nb[a].insert(b);
-      nb[b].insert(a);
-    }
-  }
-  for (int i = 0; i < ns; ++i) {
-    Segment& sg = out.segments[i];
-    sg.id = i;
-    sg.feature_size /= static_cast<double>(sg.faces);
-    sg.neighbors.assign(nb[i].begin(), nb[i].end());
-    for (int j : sg.neighbors) sg.boundary_loops.push_back(boundary_chains(m, out.face_segment, i, j, pairs));
-  }
+  s = segments_from_labels(out);
+  if (!s) return s;
   if (p.ray_cast_sdf) {
     s = cgal::shape_diameter(m, out.face_sdf);
     if (!s) return Status::error("segmentation: " + s.message());
@@ -380,7 +356,7 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     stats->seconds = t_remesh + t_skel + seconds_since(t0);
     stats->add("faces", nf);
     stats->add("skeleton_nodes", static_cast<double>(sk.points.rows()));
-    stats->add("segments", ns);
+    stats->add("segments", static_cast<double>(out.segments.size()));
     stats->add("rois", static_cast<double>(std::count_if(out.segments.begin(), out.segments.end(), [](const Segment& g) { return g.roi; })));
     stats->add("remesh_s", t_remesh);
     stats->add("skeleton_s", t_skel);
@@ -392,6 +368,43 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
 double roi_aspect(const Segment& g) {
   const double pi = std::acos(-1.0);
   return g.area / (2 * pi * g.feature_size * g.feature_size);
+}
+
+Status segments_from_labels(Segmentation& seg) {
+  const TriMesh& m = seg.surface;
+  const int nf = static_cast<int>(m.F.rows());
+  if (seg.face_segment.size() != nf || seg.face_medial.size() != nf)
+    return Status::error("segmentation: face labels or medial sizes do not match the surface");
+  const int ns = nf ? seg.face_segment.maxCoeff() + 1 : 0;
+  if (nf == 0 || seg.face_segment.minCoeff() < 0) return Status::error("segmentation: bad face labels");
+  const auto pairs = face_pairs(m);
+  seg.segments.assign(ns, Segment{});
+  double medial_total = 0;
+  for (int f = 0; f < nf; ++f) {
+    Segment& sg = seg.segments[seg.face_segment[f]];
+    sg.faces += 1;
+    sg.area += 0.5 * (m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0))).cross(m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).norm();
+    sg.feature_size += seg.face_medial[f];
+    medial_total += seg.face_medial[f];
+  }
+  seg.mean_feature_size = medial_total / nf;
+  std::vector<std::set<int>> nb(ns);
+  for (const auto& pr : pairs) {
+    const int a = seg.face_segment[pr[0]], b = seg.face_segment[pr[1]];
+    if (a != b) {
+      nb[a].insert(b);
+      nb[b].insert(a);
+    }
+  }
+  for (int i = 0; i < ns; ++i) {
+    Segment& sg = seg.segments[i];
+    if (sg.faces == 0) return Status::error("segmentation: label " + std::to_string(i) + " has no face");
+    sg.id = i;
+    sg.feature_size /= static_cast<double>(sg.faces);
+    sg.neighbors.assign(nb[i].begin(), nb[i].end());
+    for (int j : sg.neighbors) sg.boundary_loops.push_back(boundary_chains(m, seg.face_segment, i, j, pairs));
+  }
+  return {};
 }
 
 Status select_rois(const std::string& roi, const std::vector<std::string>& scales, const SegmentParams& p,

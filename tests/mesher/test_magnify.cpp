@@ -15,10 +15,17 @@ TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
   ASSERT_TRUE(check_surface("shape", s, SurfaceCheckParams{}).ok());
   Segmentation seg;
   ASSERT_TRUE(segment_surface(s, SegmentParams{}, seg).ok());
-  int roi = -1;
-  for (const auto& g : seg.segments)
-    if (g.roi) roi = g.id;
-  ASSERT_GE(roi, 0);
+  // The stage is tested on exact labels (cylinder: faces above the junction plane), not on the
+  // skeleton's, whose boundary near the junction moves with CGAL's heap layout: in one clean
+  // clone it dipped onto the sphere and the sphere moved 1.45% of the diagonal.
+  for (Eigen::Index f = 0; f < seg.surface.F.rows(); ++f) {
+    double z = 0;
+    for (int k = 0; k < 3; ++k) z += seg.surface.V(seg.surface.F(f, k), 2) / 3;
+    seg.face_segment[f] = z > z0 ? 1 : 0;
+  }
+  ASSERT_TRUE(segments_from_labels(seg).ok());
+  ASSERT_EQ(seg.segments.size(), 2u);
+  const int roi = 1;
   ASSERT_TRUE(select_rois("none", {std::to_string(roi) + "=2"}, SegmentParams{}, seg).ok());
   SurfaceMagnification mag;
   StageStats st;

@@ -13,10 +13,11 @@ namespace hexmag {
 
 struct MagnifyParams {
   /// Width of the free band around an ROI, in units of the width of the ROI box's base: vertices
-  /// closer than that to the ROI move freely, farther ones stay fixed.  (With the box's height as
-  /// the unit the band covered most of a sphere carrying a long cylinder, which then moved 1.25%
-  /// of the diagonal.)
-  double band = 1.0;
+  /// closer than that to the ROI move freely, farther ones stay fixed.  Measured on a sphere with
+  /// a cylinder of radius 0.15 magnified 2x (exact labels): band 1.0 moved sphere points more
+  /// than 0.3 from the junction by 1.17% of the diagonal, 0.5 leaves them in place; with the box
+  /// height as unit the band covered most of the sphere.
+  double band = 0.5;
   int arap_iterations = 10;
   double arap_tolerance = 1e-4;  ///< relative energy change that stops the ARAP iterations
 };

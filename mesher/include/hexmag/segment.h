@@ -76,6 +76,11 @@ struct Segmentation {
 Status segment_surface(const TriMesh& surf, const SegmentParams& params, Segmentation& out,
                        StageStats* stats = nullptr);
 
+/// Rebuild seg.segments (faces, area, feature size, neighbours, boundary loops) and the mean
+/// feature size from seg.surface, seg.face_medial and seg.face_segment (labels 0..n-1, each used).
+/// segment_surface ends with it; it also serves labels that come from elsewhere.
+Status segments_from_labels(Segmentation& seg);
+
 /// Choose ROIs: "none", "auto" (the rule of SegmentParams), or a comma-separated id list; then
 /// apply explicit scales ("ID=2.0" uniform or "ID=9x4x1" along the ROI box's axes), which also
 /// make their segments ROIs.  Errors name the bad id or spec.
