@@ -7,6 +7,7 @@
 #include "hexmag/io.h"
 #include "hexmag/segment.h"
 #include "hexmag/surface_check.h"
+#include "pipeline_options.h"
 #include "report.h"
 
 namespace hexmag::cli {
@@ -21,22 +22,10 @@ int cmd_segment(int argc, char** argv) {
   args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
       .option("output", "FILE", "the working surface coloured by segment (.ply or .off)")
       .option("json", "FILE", "segments, feature sizes, ROIs and scales as JSON")
-      .option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000")
-      .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
-      .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
-      .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
-      .option("max-scale", "F", "cap on automatic scale factors", "4")
-      .option("merge-ratio", "F", "merge neighbouring segments whose sizes differ by less", "1.6")
-      .flag("sdf", "also measure each segment by the ray-cast shape diameter (independent check)")
-      .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "0.6");
+      .flag("sdf", "also measure each segment by the ray-cast shape diameter (independent check)");
+  declare_segment_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  SegmentParams p;
-  p.target_faces = static_cast<int>(args.integer("faces", 0, 2000000));
-  if (p.target_faces > 0 && p.target_faces < 200) throw UsageError("--faces: at least 200 (or 0)");
-  p.min_scale = args.number("min-scale", 1.0, 100.0);
-  p.max_scale = args.number("max-scale", 1.0, 100.0);
-  p.merge_ratio = args.number("merge-ratio", 1.0, 100.0);
-  p.min_roi_aspect = args.number("min-aspect", 0.0, 1000.0);
+  SegmentParams p = read_segment_options(args);
   p.ray_cast_sdf = args.has("sdf");
   const std::string input = args.pos("INPUT");
   auto fail = [&](const Status& s) {

@@ -8,6 +8,7 @@ add_library(hexmag_adapters STATIC
   src/adapters/openmesh_read.cpp
   src/adapters/cgal_self_intersect.cpp
   src/adapters/cgal_skeleton.cpp
+  src/adapters/deterministic_heap.cpp
   src/adapters/cgal_sdf.cpp
   src/adapters/cgal_graphcut.cpp
   src/adapters/tetgen_tetrahedralize.cpp
@@ -26,8 +27,12 @@ add_library(hexmag_mesher STATIC
   src/shapes.cpp
   src/segment.cpp
   src/tet_volumes.cpp
+  src/tetrahedralize.cpp
   src/roi_box.cpp
-  src/magnify.cpp)
+  src/magnify.cpp
+  src/magnify_volume.cpp
+  src/tet_deform.cpp
+  src/untangle.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.

@@ -15,7 +15,8 @@ Status magnify_surface(const Segmentation& seg, const MagnifyParams& p, SurfaceM
   const Eigen::Index nv = m.V.rows();
   out = SurfaceMagnification{};
   out.V = m.V;
-  std::vector<int> owner(nv, -1);  // ROI whose box moves the vertex
+  std::vector<int>& owner = out.vertex_roi;  // ROI whose box moves the vertex
+  owner.assign(nv, -1);
   std::vector<int> control;
   std::vector<Eigen::Vector3d> targets;
   std::vector<double> reach;  // band width per ROI
@@ -63,6 +64,7 @@ Status magnify_surface(const Segmentation& seg, const MagnifyParams& p, SurfaceM
     }
     if (near_roi >= 0) {
       region.push_back(static_cast<int>(v));
+      owner[v] = near_roi;
       ++out.rois[near_roi].band_vertices;
     }
   }

@@ -5,28 +5,53 @@
 #include "hexmag/magnify.h"
 #include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
+#include "hexmag/tetrahedralize.h"
 
 using namespace hexmag;
 
-TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
-  // The shape: sphere R = 1, cylinder r = 0.15, L = 1, cylinder magnified 2x.
-  const double r = 0.15, L = 1, z0 = std::sqrt(1 - r * r);
-  TriMesh s = sphere_with_cylinder(1, r, L, 48);
-  ASSERT_TRUE(check_surface("shape", s, SurfaceCheckParams{}).ok());
+namespace {
+
+const double kR = 0.15, kL = 1, kZ0 = std::sqrt(1 - kR * kR);
+
+// The shape (sphere R = 1, cylinder r = 0.15, L = 1) segmented, then relabelled exactly
+// (cylinder: faces above the junction plane).  The stage is tested on exact labels, not on the
+// skeleton's, whose boundary near the junction moves with CGAL's heap layout: in one clean clone
+// it dipped onto the sphere and the sphere moved 1.45% of the diagonal.
+Segmentation cylinder_roi(const std::string& scale) {
+  TriMesh s = sphere_with_cylinder(1, kR, kL, 48);
+  EXPECT_TRUE(check_surface("shape", s, SurfaceCheckParams{}).ok());
   Segmentation seg;
-  ASSERT_TRUE(segment_surface(s, SegmentParams{}, seg).ok());
-  // The stage is tested on exact labels (cylinder: faces above the junction plane), not on the
-  // skeleton's, whose boundary near the junction moves with CGAL's heap layout: in one clean
-  // clone it dipped onto the sphere and the sphere moved 1.45% of the diagonal.
+  EXPECT_TRUE(segment_surface(s, SegmentParams{}, seg).ok());
   for (Eigen::Index f = 0; f < seg.surface.F.rows(); ++f) {
     double z = 0;
     for (int k = 0; k < 3; ++k) z += seg.surface.V(seg.surface.F(f, k), 2) / 3;
-    seg.face_segment[f] = z > z0 ? 1 : 0;
+    seg.face_segment[f] = z > kZ0 ? 1 : 0;
   }
-  ASSERT_TRUE(segments_from_labels(seg).ok());
-  ASSERT_EQ(seg.segments.size(), 2u);
-  const int roi = 1;
-  ASSERT_TRUE(select_rois("none", {std::to_string(roi) + "=2"}, SegmentParams{}, seg).ok());
+  EXPECT_TRUE(segments_from_labels(seg).ok());
+  EXPECT_EQ(seg.segments.size(), 2u);
+  EXPECT_TRUE(select_rois("none", {"1=" + scale}, SegmentParams{}, seg).ok());
+  return seg;
+}
+
+// Mean distance from the z axis of the cylinder vertices at mid-height, before and after.
+std::pair<double, double> mid_radius(const Eigen::MatrixX3d& V0, const Eigen::MatrixX3d& V1) {
+  double r0 = 0, r1 = 0;
+  int n = 0;
+  for (Eigen::Index v = 0; v < V0.rows(); ++v)
+    if (std::abs(V0(v, 2) - (kZ0 + 0.5 * kL)) < 0.05 && std::hypot(V0(v, 0), V0(v, 1)) > 0.9 * kR) {
+      r0 += std::hypot(V0(v, 0), V0(v, 1));
+      r1 += std::hypot(V1(v, 0), V1(v, 1));
+      ++n;
+    }
+  EXPECT_GT(n, 10);
+  return {r0 / n, r1 / n};
+}
+
+}  // namespace
+
+TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
+  const double L = kL, z0 = kZ0;
+  const Segmentation seg = cylinder_roi("2");
   SurfaceMagnification mag;
   StageStats st;
   const Status status = magnify_surface(seg, MagnifyParams{}, mag, &st);
@@ -36,15 +61,7 @@ TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
   // Length: the cap rises to about z0 + 2L (base on the junction plane).
   EXPECT_NEAR(V1.col(2).maxCoeff() - z0, 2 * L, 0.15 * 2 * L);
   // Radius at mid-height of the original cylinder doubles.
-  double r0 = 0, r1 = 0;
-  int n = 0;
-  for (Eigen::Index v = 0; v < V0.rows(); ++v)
-    if (std::abs(V0(v, 2) - (z0 + 0.5 * L)) < 0.05 && std::hypot(V0(v, 0), V0(v, 1)) > 0.9 * r) {
-      r0 += std::hypot(V0(v, 0), V0(v, 1));
-      r1 += std::hypot(V1(v, 0), V1(v, 1));
-      ++n;
-    }
-  ASSERT_GT(n, 10);
+  const auto [r0, r1] = mid_radius(V0, V1);
   EXPECT_NEAR(r1 / r0, 2.0, 0.15 * 2.0);
   // Sphere vertices farther than 0.3 from the junction move less than 1% of the diagonal.
   const double diag = (V0.colwise().maxCoeff() - V0.colwise().minCoeff()).norm();
@@ -60,4 +77,45 @@ TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
   const Status sc = check_surface("deformed", d, SurfaceCheckParams{});
   EXPECT_TRUE(sc.ok()) << sc.message();
   RecordProperty("sphere_max_move_rel", std::to_string(worst / diag));
+}
+
+TEST(MagnifyVolume, CylinderTwiceTetsFollowWithoutInversion) {
+  const Segmentation seg = cylinder_roi("2");
+  VolumeMagnification vm;
+  std::vector<StageStats> stages;
+  const Status s = magnify_volume(seg, MagnifyParams{}, VolumeParams{}, vm, &stages);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(vm.inverted_tets, 0);
+  EXPECT_EQ(vm.self_intersections, 0);
+  EXPECT_EQ(vm.reductions, 0);
+  ASSERT_EQ(vm.rois.size(), 1u);
+  EXPECT_EQ(vm.rois[0].scale_used, (std::array<double, 3>{2, 2, 2}));
+  // identical connectivity, surface vertices first, every deformed tet positive
+  EXPECT_EQ(vm.original.T, vm.deformed.T);
+  EXPECT_GT(vm.original.V.rows(), vm.surface_vertices);
+  EXPECT_GT(tet_volumes(vm.deformed).minCoeff(), 0);
+  // the cylinder's volume grows by the factor cubed (the box holds the cylinder and little else)
+  const double expected = M_PI * kR * kR * (1 + 1 - kZ0);  // up to the cap's top
+  EXPECT_NEAR(vm.rois[0].volume_before, expected, 0.15 * expected);
+  EXPECT_NEAR(vm.rois[0].volume_after / vm.rois[0].volume_before, 8.0, 0.15 * 8.0);
+  // the deformed surface is the tet mesh's boundary, still free of self-intersections
+  TriMesh d{vm.deformed.V.topRows(vm.surface_vertices), seg.surface.F};
+  const Status sc = check_surface("deformed", d, SurfaceCheckParams{});
+  EXPECT_TRUE(sc.ok()) << sc.message();
+  ASSERT_EQ(stages.size(), 4u);
+  EXPECT_EQ(stages[0].name, "tetrahedralize");
+}
+
+TEST(MagnifyVolume, AnisotropicStretchesAlongThePrincipalDirectionOnly) {
+  const Segmentation seg = cylinder_roi("1x1x3");  // factors along the box's u, v, n
+  VolumeMagnification vm;
+  const Status s = magnify_volume(seg, MagnifyParams{}, VolumeParams{}, vm);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(vm.inverted_tets, 0);
+  EXPECT_EQ(vm.self_intersections, 0);
+  const Eigen::MatrixX3d V1 = vm.deformed.V.topRows(vm.surface_vertices);
+  const auto [r0, r1] = mid_radius(seg.surface.V, V1);
+  EXPECT_LT(std::abs(r1 / r0 - 1), 0.10) << "radius " << r0 << " -> " << r1;
+  EXPECT_NEAR(V1.col(2).maxCoeff() - kZ0, 3 * kL, 0.15 * 3 * kL);
+  EXPECT_NEAR(vm.rois[0].volume_after / vm.rois[0].volume_before, 3.0, 0.15 * 3.0);
 }

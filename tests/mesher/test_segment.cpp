@@ -71,18 +71,19 @@ TEST(Segment, PlainSphereAndBoxHaveNoRoi) {
   EXPECT_EQ(roi_count(run(box)), 0);
 }
 
-TEST(Segment, RepeatedCallsAgreeOnTheRois) {
-  // CGAL's flow depends on the heap, so a second call in one process may move a few labels (the
-  // program itself repeats exactly: see CliSegment.TwoRunsIdentical); the ROIs must not change.
+TEST(Segment, RepeatedCallsAreIdentical) {
+  // CGAL's skeleton orders its edge collapses by heap address; it runs in a deterministic arena,
+  // so a second call in one process (with a different heap behind it) gives the same result.
   const TriMesh s = sphere_with_cylinder(1, 0.2, 0.8, 32);
-  const Segmentation a = run(s), b = run(s);
-  EXPECT_EQ(a.surface.V, b.surface.V);  // remeshing is exact
-  ASSERT_EQ(roi_count(a), roi_count(b));
-  for (size_t i = 0; i < a.segments.size() && i < b.segments.size(); ++i) {
-    if (a.segments[i].roi) {
-      EXPECT_NEAR(a.segments[i].scale[0], b.segments[i].scale[0], 0.05 * a.segments[i].scale[0]);
-    }
-  }
+  const Segmentation a = run(s);
+  std::vector<std::vector<double>> clutter;  // change the heap between the two calls
+  for (int i = 0; i < 1000; ++i) clutter.emplace_back(static_cast<size_t>(i % 97 + 1), 1.0);
+  const Segmentation b = run(s);
+  EXPECT_EQ(a.surface.V, b.surface.V);
+  EXPECT_EQ(a.skeleton_points, b.skeleton_points);
+  EXPECT_EQ(a.face_segment, b.face_segment);
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  for (size_t i = 0; i < a.segments.size(); ++i) EXPECT_EQ(a.segments[i].scale, b.segments[i].scale);
 }
 
 TEST(Segment, NeighboursAndBoundaryLoops) {

@@ -8,6 +8,9 @@
 
 #include "hexmag/roi_box.h"
 #include "hexmag/segment.h"
+#include "hexmag/tet_deform.h"
+#include "hexmag/tetrahedralize.h"
+#include "hexmag/untangle.h"
 
 namespace hexmag {
 
@@ -32,11 +35,63 @@ struct RoiMagnification {
 struct SurfaceMagnification {
   Eigen::MatrixX3d V;                    ///< #V x 3 deformed positions of seg.surface
   std::vector<RoiMagnification> rois;
+  std::vector<int> vertex_roi;           ///< #V index into rois of the ROI that moves it, or -1
 };
 
 /// Magnify every ROI of the segmentation by its scale factors.
 /// @return error if an ROI has no box (no neighbour) or the deformation fails
 Status magnify_surface(const Segmentation& seg, const MagnifyParams& params, SurfaceMagnification& out,
                        StageStats* stats = nullptr);
+
+struct VolumeParams {
+  TetParams tet;
+  /// Where the deformed surface intersects itself, or the interior cannot be untangled, the
+  /// ROIs involved have (factor - 1) multiplied by this, and the deformation is redone.
+  double reduction = 0.75;
+  int max_reductions = 12;   ///< after these the ROIs involved are not magnified at all
+  /// Untangling of what the harmonic extension inverts.  theta = 0.5: on the 2x cylinder the
+  /// default 1/128 left 3 of 13 tets inverted after 6 eps updates, 0.5 untangled all in 4.
+  UntangleOptions untangle = [] {
+    UntangleOptions o;
+    o.theta = 0.5;
+    o.max_stalled = 4;
+    return o;
+  }();
+};
+
+struct RoiVolume {
+  int id = -1;
+  std::array<double, 3> scale_asked = {1, 1, 1}, scale_used = {1, 1, 1};
+  /// Volume of the tets whose original centroid lies in the ROI's box, before and after: for an
+  /// ROI that fills its box the ratio is the product of the factors.
+  double volume_before = 0, volume_after = 0;
+  RoiBox box;
+};
+
+/// The map between the two spaces: original and deformed tet meshes with identical connectivity.
+struct VolumeMagnification {
+  TetMesh original;                 ///< tets of seg.surface; its first #V vertices are the surface's
+  TetMesh deformed;                 ///< same T, deformed positions
+  Eigen::Index surface_vertices = 0;
+  std::vector<RoiVolume> rois;
+  long long self_intersections = 0;  ///< intersecting face pairs of the final deformed surface
+  long long repaired_tets = 0;       ///< tets the interior update inverted (or flattened) and untangling fixed
+  long long inverted_tets = 0;       ///< tets of volume <= 0 left in the result
+  int reductions = 0;                ///< rounds of factor reduction that were needed
+};
+
+/// The paper's magnification stage (section 3.2): tetrahedralize the working surface, magnify
+/// the ROIs on the surface (magnify_surface), reduce the factor of any ROI whose deformation
+/// makes the surface intersect itself, move the interior with the surface (harmonic_interior)
+/// and untangle what that inverts (untangle_interior).
+/// @param[out] stages  if not null, receives one record per sub-stage (tetrahedralize, surface,
+///                     self-intersection test, interior)
+/// @return error if tetrahedralization or a deformation fails, or if the result still has a
+///         self-intersection or an inverted tet
+Status magnify_volume(const Segmentation& seg, const MagnifyParams& mparams, const VolumeParams& vparams,
+                      VolumeMagnification& out, std::vector<StageStats>* stages = nullptr);
+
+/// Distance from p to the ROI box (0 inside).
+double box_distance(const RoiBox& box, const Eigen::Vector3d& p);
 
 }  // namespace hexmag

@@ -18,8 +18,7 @@ struct SegmentParams {
   double feature_angle_deg = 60;   ///< dihedral angle above which an edge is kept sharp
   int remesh_iterations = 3;
   /// CGAL's medially-centred flow (Voronoi poles): better centred skeletons, so better medial
-  /// sizes.  Either way CGAL's flow depends on memory layout: one binary repeats itself from run to
-  /// run, but a second call in the same process can give a slightly different skeleton.
+  /// sizes.
   bool medially_centered = true;
   /// Adjacent segments merge while their feature sizes differ by less than this factor; this
   /// undoes skeleton splits that carry no change of thickness.
@@ -35,10 +34,11 @@ struct SegmentParams {
   /// min_scale = 1 (any segment thinner than average); a factor below 1.25 buys little.
   double min_scale = 1.25;
   double max_scale = 4.0;            ///< cap on automatic scale factors
-  /// Automatic ROI also needs roi_aspect >= this: a protrusion (limb, ear, tusk; 1.5 to 15 on
-  /// the public models) rather than the tapering corner of a thick part (a box's corners, 0.2 to
-  /// 0.5), whose medial balls shrink too.
-  double min_roi_aspect = 0.6;
+  /// Automatic ROI also needs roi_aspect >= this: a protrusion (limb, ear, tusk; 1.02 to 13 on
+  /// the public models with the deterministic skeleton) rather than the tapering corner of a
+  /// thick part (a 2 x 1.5 x 1 box's corners: 0.31 to 0.63) or a bump of a few dozen faces
+  /// (elephant: 0.67 to 0.76), whose medial balls shrink too.
+  double min_roi_aspect = 1.0;
   /// Also compute the ray-cast shape diameter (Shapira et al. 2008) per face, as an independent
   /// measure of thickness for each segment (Segment::sdf_radius).
   bool ray_cast_sdf = false;

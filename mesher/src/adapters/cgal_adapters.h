@@ -13,7 +13,9 @@ namespace hexmag::cgal {
 
 /// Number of intersecting face pairs of a closed manifold triangle surface (adjacent faces that
 /// share only their common edge or vertex do not count), capped at max_pairs.
-long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs);
+/// @param[out] pairs  if not null, the face index pairs counted (at most max_pairs)
+long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs,
+                                  std::vector<std::array<int, 2>>* pairs = nullptr);
 
 /// Curve skeleton: node positions, edges, and for every surface vertex the node it collapsed to.
 struct SkeletonGraph {
@@ -44,9 +46,10 @@ Status arap_deform(const TriMesh& surf, const std::vector<int>& region, const st
                    const Eigen::MatrixX3d& targets, int iterations, double tolerance, Eigen::MatrixX3d& out);
 
 /// Mean-curvature-flow skeleton (CGAL, Tagliasacchi et al. 2012) of a closed manifold surface.
-/// With medially_centered the flow is pulled towards the Voronoi poles (CGAL's default).  The
-/// result depends on the heap layout (measured: two calls on one input in one process gave 48 and
-/// 49 nodes, with or without centring), not on a random seed.
+/// With medially_centered the flow is pulled towards the Voronoi poles (CGAL's default).  CGAL
+/// orders its collapses by heap address; the flow runs in a DeterministicHeap so that the result
+/// depends on the input alone (before, two calls on one input in one process gave 48 and 49
+/// nodes, and a command-line option could change a model's segment count).
 Status mcf_skeleton(const TriMesh& surf, bool medially_centered, SkeletonGraph& skel);
 
 }  // namespace hexmag::cgal

@@ -15,7 +15,8 @@ using Mesh = CGAL::Surface_mesh<K::Point_3>;
 
 struct Full {};  // thrown to stop the enumeration at the cap
 
-struct CountingIterator {
+// Counts the pairs CGAL reports (and keeps them, if asked), stopping at the cap.
+struct PairIterator {
   using iterator_category = std::output_iterator_tag;
   using value_type = void;
   using difference_type = std::ptrdiff_t;
@@ -23,18 +24,21 @@ struct CountingIterator {
   using reference = void;
   long long* n;
   long long cap;
-  CountingIterator& operator*() { return *this; }
-  CountingIterator& operator++() { return *this; }
-  CountingIterator operator++(int) { return *this; }
-  template <class T>
-  CountingIterator& operator=(const T&) {
+  std::vector<std::array<int, 2>>* pairs;
+  PairIterator& operator*() { return *this; }
+  PairIterator& operator++() { return *this; }
+  PairIterator operator++(int) { return *this; }
+  template <class FacePair>
+  PairIterator& operator=(const FacePair& fp) {
+    if (pairs) pairs->push_back({static_cast<int>(fp.first.idx()), static_cast<int>(fp.second.idx())});
     if (++*n >= cap) throw Full{};
     return *this;
   }
 };
 }  // namespace
 
-long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs) {
+long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs, std::vector<std::array<int, 2>>* pairs) {
+  if (pairs) pairs->clear();
   Mesh m;
   // Callers pass closed manifold surfaces (check_surface tests manifoldness first).
   if (!to_surface_mesh(surf, m)) return max_pairs;
@@ -42,7 +46,7 @@ long long self_intersecting_pairs(const TriMesh& surf, long long max_pairs) {
   if (!PMP::does_self_intersect(m)) return 0;
   long long n = 0;
   try {
-    PMP::self_intersections(m, CountingIterator{&n, max_pairs});
+    PMP::self_intersections(m, PairIterator{&n, max_pairs, pairs});
   } catch (const Full&) {
   }
   return n;

@@ -2,6 +2,7 @@
 // (Tagliasacchi et al. 2012).  The only file that includes those CGAL headers.
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Random.h>
@@ -12,6 +13,7 @@
 
 #include "cgal_adapters.h"
 #include "cgal_surface_mesh.h"
+#include "deterministic_heap.h"
 
 namespace hexmag::cgal {
 namespace {
@@ -62,8 +64,29 @@ Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_an
 }
 
 Status mcf_skeleton(const TriMesh& surf, bool medially_centered, SkeletonGraph& skel) {
+  // Everything CGAL allocates lives in a deterministic arena (see deterministic_heap.h) and is
+  // destroyed before the arena closes; the results are copied out with the arena paused.
+  {
+    // CGAL's lazy exact kernel creates thread-local shared representations of default points,
+    // vectors and numbers on first use, which live until the thread exits: create them now, on
+    // the ordinary heap, so that none of them lands in the arena (it crashed at exit when one did).
+    using Epeck = CGAL::Exact_predicates_exact_constructions_kernel;
+    const Epeck::Point_3 p;
+    const Epeck::Vector_3 v;
+    const Epeck::FT x;
+    const Epeck::Point_3 q(1, 2, 3);
+    (void)CGAL::to_double(q.x() + x);
+    (void)p;
+    (void)v;
+  }
+  detail::DeterministicHeap heap;
+  // messages are built with the arena paused, since they outlive it
+  auto fail = [&](const char* what, const char* detail = "") {
+    heap.pause();
+    return Status::error(std::string(what) + detail);
+  };
   Mesh m;
-  if (!to_surface_mesh(surf, m)) return Status::error("skeleton: the surface is not a manifold triangle mesh");
+  if (!to_surface_mesh(surf, m)) return fail("skeleton: the surface is not a manifold triangle mesh");
   using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
   Skeletonization::Skeleton s;
   // The skeleton's Delaunay step draws from CGAL's global default random generator; reseed it so
@@ -75,8 +98,9 @@ Status mcf_skeleton(const TriMesh& surf, bool medially_centered, SkeletonGraph& 
     mcs.contract_until_convergence();
     mcs.convert_to_skeleton(s);
   } catch (const std::exception& e) {
-    return Status::error(std::string("skeleton extraction failed: ") + e.what());
+    return fail("skeleton extraction failed: ", e.what());
   }
+  heap.pause();
   const auto nv = boost::num_vertices(s);
   if (nv == 0) return Status::error("skeleton extraction produced an empty skeleton");
   skel.points.resize(static_cast<Eigen::Index>(nv), 3);

@@ -2,15 +2,11 @@
 // tetgen.h.
 #include <tetgen.h>
 
-#include <chrono>
-#include <cmath>
-#include <sstream>
 #include <string>
 
-#include "hexmag/surface_check.h"
-#include "hexmag/tetrahedralize.h"
+#include "tetgen_adapter.h"
 
-namespace hexmag {
+namespace hexmag::tetgen {
 namespace {
 
 // TetGen reports failures by throwing an int; see tetgen.h terminatetetgen().
@@ -28,24 +24,7 @@ std::string tetgen_error(int code) {
 
 }  // namespace
 
-Status tetrahedralize(const TriMesh& surf, const TetParams& p, TetMesh& out, StageStats* stats) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (surf.F.rows() < 4) return Status::error("tetrahedralize: the surface has fewer than 4 faces");
-  if (p.radius_edge != 0 && p.radius_edge < 1.1)
-    return Status::error("tetrahedralize: radius-edge bound must be >= 1.1 (TetGen does not terminate below)");
-  // TetGen as Debian builds it aborts on an assertion for some bad inputs (a self-intersecting
-  // surface under -Y did, in the tests), so the surface is checked first: closed, manifold,
-  // one-or-more components, no self-intersection.
-  {
-    TriMesh copy = surf;
-    SurfaceCheckParams cp;
-    cp.allow_components = true;
-    cp.fix_orientation = false;
-    Status s = check_surface("tetrahedralize input", copy, cp);
-    if (!s) return Status::error("tetrahedralize: " + s.message());
-    if (copy.V.rows() != surf.V.rows()) return Status::error("tetrahedralize: the surface has unreferenced vertices");
-  }
-  const double diag = (surf.V.colwise().maxCoeff() - surf.V.colwise().minCoeff()).norm();
+Status tetrahedralize(const TriMesh& surf, const std::string& switches, TetMesh& out) {
   tetgenio in, res;
   in.firstnumber = 0;
   in.numberofpoints = static_cast<int>(surf.V.rows());
@@ -64,14 +43,9 @@ Status tetrahedralize(const TriMesh& surf, const TetParams& p, TetMesh& out, Sta
     fc.polygonlist[0].vertexlist = new int[3];
     for (int k = 0; k < 3; ++k) fc.polygonlist[0].vertexlist[k] = surf.F(f, k);
   }
-  std::ostringstream sw;
-  sw << "pzQ";  // PLC, 0-based, quiet
-  if (p.keep_surface) sw << "Y";
-  if (p.radius_edge > 0) sw << "q" << p.radius_edge;
-  if (p.max_volume_rel > 0) sw << "a" << p.max_volume_rel * diag * diag * diag;
-  std::string switches = sw.str();
+  std::string sw = switches;
   try {
-    ::tetrahedralize(&switches[0], &in, &res);
+    ::tetrahedralize(&sw[0], &in, &res);
   } catch (int code) {
     return Status::error("tetrahedralize: " + tetgen_error(code));
   } catch (...) {
@@ -85,25 +59,7 @@ Status tetrahedralize(const TriMesh& surf, const TetParams& p, TetMesh& out, Sta
   out.T.resize(res.numberoftetrahedra, 4);
   for (int t = 0; t < res.numberoftetrahedra; ++t)
     for (int k = 0; k < 4; ++k) out.T(t, k) = res.tetrahedronlist[4 * t + k];
-  // Orient every tet positively (TetGen's own convention is the opposite handedness).
-  const Eigen::VectorXd vol = tet_volumes(out);
-  long long degenerate = 0;
-  for (Eigen::Index t = 0; t < out.T.rows(); ++t) {
-    if (vol[t] < 0) std::swap(out.T(t, 2), out.T(t, 3));
-    if (vol[t] == 0) ++degenerate;
-  }
-  if (degenerate > 0)
-    return Status::error("tetrahedralize: " + std::to_string(degenerate) + " tetrahedra of zero volume");
-  if (p.keep_surface && out.V.rows() >= surf.V.rows() &&
-      !(out.V.topRows(surf.V.rows()).array() == surf.V.array()).all())
-    return Status::error("tetrahedralize: TetGen moved surface vertices despite -Y");
-  if (stats) {
-    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    stats->add("tets", static_cast<double>(out.T.rows()));
-    stats->add("vertices", static_cast<double>(out.V.rows()));
-    stats->add("steiner_points", static_cast<double>(out.V.rows() - surf.V.rows()));
-  }
   return {};
 }
 
-}  // namespace hexmag
+}  // namespace hexmag::tetgen

@@ -1,0 +1,100 @@
+#include "pipeline_options.h"
+
+#include <cstdio>
+
+namespace hexmag::cli {
+
+void declare_segment_options(Args& args) {
+  args.option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000")
+      .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
+      .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
+      .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
+      .option("max-scale", "F", "cap on automatic scale factors", "4")
+      .option("merge-ratio", "F", "merge neighbouring segments whose sizes differ by less", "1.6")
+      .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "1");
+}
+
+SegmentParams read_segment_options(const Args& args) {
+  SegmentParams p;
+  p.target_faces = static_cast<int>(args.integer("faces", 0, 2000000));
+  if (p.target_faces > 0 && p.target_faces < 200) throw UsageError("--faces: at least 200 (or 0)");
+  p.min_scale = args.number("min-scale", 1.0, 100.0);
+  p.max_scale = args.number("max-scale", 1.0, 100.0);
+  p.merge_ratio = args.number("merge-ratio", 1.0, 100.0);
+  p.min_roi_aspect = args.number("min-aspect", 0.0, 1000.0);
+  return p;
+}
+
+void declare_magnify_options(Args& args) {
+  args.option("band", "F", "free band around an ROI, in widths of its box base", "0.5")
+      .option("tet-volume", "F", "max tet volume / bbox diagonal^3 (0: no bound)", "1e-4")
+      .option("tet-quality", "F", "TetGen radius-edge bound, >= 1.1 (0: none)", "1.5");
+}
+
+void read_magnify_options(const Args& args, MagnifyParams& mp, VolumeParams& vp) {
+  mp.band = args.number("band", 0.0, 10.0);
+  vp.tet.max_volume_rel = args.number("tet-volume", 0.0, 1.0);
+  if (vp.tet.max_volume_rel > 0 && vp.tet.max_volume_rel < 1e-7)
+    throw UsageError("--tet-volume: at least 1e-7 (or 0); smaller bounds ask for billions of tets");
+  vp.tet.radius_edge = args.number("tet-quality", 0.0, 100.0);
+  if (vp.tet.radius_edge > 0 && vp.tet.radius_edge < 1.1) throw UsageError("--tet-quality: at least 1.1 (or 0)");
+}
+
+namespace {
+std::string factors(const std::array<double, 3>& s) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.3gx%.3gx%.3g", s[0], s[1], s[2]);
+  return buf;
+}
+}  // namespace
+
+std::string format_roi_table(const VolumeMagnification& vm) {
+  std::string out = "  ROI  factor asked    factor used     volume before  volume after  ratio\n";
+  for (const auto& r : vm.rois) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "  %3d  %-14s  %-14s  %-13.5g  %-12.5g  %.3g\n", r.id, factors(r.scale_asked).c_str(),
+                  factors(r.scale_used).c_str(), r.volume_before, r.volume_after,
+                  r.volume_before > 0 ? r.volume_after / r.volume_before : 0.0);
+    out += buf;
+  }
+  return out;
+}
+
+nlohmann::json rois_json(const VolumeMagnification& vm) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& r : vm.rois)
+    a.push_back({{"id", r.id},
+                 {"scale_asked", r.scale_asked},
+                 {"scale_used", r.scale_used},
+                 {"volume_before", r.volume_before},
+                 {"volume_after", r.volume_after},
+                 {"box", {{"centre", {r.box.centre.x(), r.box.centre.y(), r.box.centre.z()}},
+                          {"normal", {r.box.axes(0, 2), r.box.axes(1, 2), r.box.axes(2, 2)}},
+                          {"extent", {r.box.extent.x(), r.box.extent.y(), r.box.extent.z()}},
+                          {"neighbor", r.box.neighbor}}}});
+  return a;
+}
+
+MeshData tet_map_data(const VolumeMagnification& vm) {
+  MeshData d;
+  const Eigen::Index nt = vm.original.T.rows(), nv = vm.original.V.rows();
+  const Eigen::VectorXd v0 = tet_volumes(vm.original), v1 = tet_volumes(vm.deformed);
+  DataArray roi{"roi", 1, std::vector<double>(nt, -1.0), true}, ratio{"volume_ratio", 1, {}, false};
+  ratio.values.resize(nt);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) c += vm.original.V.row(vm.original.T(t, k)).transpose() / 4;
+    for (const auto& r : vm.rois)
+      if (box_distance(r.box, c) == 0) roi.values[t] = r.id;
+    ratio.values[t] = v1[t] / v0[t];
+  }
+  DataArray disp{"displacement", 3, {}, false};
+  disp.values.resize(3 * nv);
+  for (Eigen::Index i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) disp.values[3 * i + k] = vm.deformed.V(i, k) - vm.original.V(i, k);
+  d.cell_data = {roi, ratio};
+  d.point_data = {disp};
+  return d;
+}
+
+}  // namespace hexmag::cli

@@ -1,0 +1,30 @@
+#pragma once
+// Options shared by the subcommands that run the pipeline's first stages (segment, magnify,
+// mesh): declared once, read once, so the three commands agree on names, defaults and ranges.
+#include <nlohmann/json.hpp>
+
+#include "args.h"
+#include "hexmag/io.h"
+#include "hexmag/magnify.h"
+#include "hexmag/segment.h"
+
+namespace hexmag::cli {
+
+/// --faces --roi --scale --min-scale --max-scale --merge-ratio --min-aspect
+void declare_segment_options(Args& args);
+SegmentParams read_segment_options(const Args& args);
+
+/// --band --tet-volume --tet-quality
+void declare_magnify_options(Args& args);
+void read_magnify_options(const Args& args, MagnifyParams& mp, VolumeParams& vp);
+
+/// One line per ROI: id, factors asked and used, volumes before and after.
+std::string format_roi_table(const VolumeMagnification& vm);
+/// The "rois" list of the magnification report.
+nlohmann::json rois_json(const VolumeMagnification& vm);
+
+/// Per-tet ROI id (the ROI whose box holds the original centroid, or -1) and volume ratio,
+/// and per-vertex displacement, for ParaView.
+MeshData tet_map_data(const VolumeMagnification& vm);
+
+}  // namespace hexmag::cli

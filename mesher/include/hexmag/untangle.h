@@ -1,0 +1,65 @@
+#pragma once
+/// @file untangle.h
+/// Untangling and shape optimization of a volume mesh with fixed connectivity (Garanzha,
+/// Kaporin, Kudryavtseva, Protais, Ray, Sokolov 2021, "Foldover-free maps in 50 lines of code"):
+/// every element corner has a Jacobian J relative to a reference shape; the energy
+///   sum_c w_c [ (1 - theta) tr(J^T J) / chi(det J, eps)^(2/3) + theta (det^2 J + 1) / chi(det J, eps) ],
+///   chi(D, eps) = (D + sqrt(eps^2 + D^2)) / 2,
+/// is finite for inverted corners while eps > 0; minimizing it by L-BFGS while eps shrinks
+/// drives every det J positive, then improves the shapes (the first term is the Winslow/
+/// conformal distortion, scale-free; the second keeps volumes).
+#include <vector>
+
+#include "hexmag/types.h"
+
+namespace hexmag {
+
+/// Mesh elements as corners.  Corner c is the tet corners.row(c) = (v0, v1, v2, v3); its
+/// Jacobian is J = [x1 - x0, x2 - x0, x3 - x0] * inverse_reference[c].
+struct CornerMesh {
+  Eigen::MatrixX4i corners;                       ///< #C x 4 vertex indices
+  std::vector<Eigen::Matrix3d> inverse_reference;  ///< #C inverse reference edge matrices
+  Eigen::VectorXd weight;                          ///< #C weights (reference volumes)
+  Eigen::VectorXi element;                         ///< #C element of each corner
+};
+
+/// One corner per tet, the reference being the tet itself in `reference`: J is the deformation
+/// gradient of the map from reference to the positions being optimized.
+CornerMesh tet_corners(const TetMesh& reference);
+
+/// Eight corners per hex (VTK order; each corner with its three edges in the x, y, z order of
+/// the element), the reference a cube of edge h: J = edge matrix / h.
+/// @param[in] h  #H target edge lengths (one per hex)
+CornerMesh hex_corners(const HexMesh& mesh, const Eigen::VectorXd& h);
+
+/// Determinant of each corner's Jacobian at positions V.  @return #C values
+Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d& V);
+
+struct UntangleOptions {
+  double theta = 1.0 / 128;  ///< weight of the volume term
+  int max_outer = 40;        ///< eps updates
+  /// Give up after this many eps updates without fewer inverted corners (a boundary held fixed
+  /// can make untangling impossible; measured on bunny00 with the ear at 3.75x: 13 tets stayed
+  /// inverted through 40 updates, 3.5 s).
+  int max_stalled = 5;
+  int max_inner = 200;       ///< L-BFGS iterations per eps
+  int memory = 8;            ///< L-BFGS history
+  /// Stop as soon as every det J > 0 (untangling only); otherwise go on while the energy falls
+  /// by more than 1e-4 relative per outer iteration (shape optimization too).
+  bool stop_when_untangled = true;
+};
+
+struct UntangleReport {
+  long long inverted_before = 0, inverted_after = 0;  ///< corners with det J <= 0
+  double min_det_before = 0, min_det_after = 0;
+  int outer = 0;
+  long long inner = 0;  ///< L-BFGS iterations in all
+};
+
+/// Minimize the energy over the positions of the vertices not locked.
+/// @param[in]     locked  #V flags (1: the vertex does not move); empty: none locked
+/// @param[in,out] V       #V x 3 positions
+UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& options,
+                        Eigen::MatrixX3d& V);
+
+}  // namespace hexmag

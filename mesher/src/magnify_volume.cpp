@@ -1,0 +1,176 @@
+// The magnification stage as a whole: tet mesh, surface deformation with factor reduction,
+// interior update and untangling (paper section 3.2).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <set>
+
+#include "adapters/cgal_adapters.h"
+#include "hexmag/magnify.h"
+#include "hexmag/untangle.h"
+
+namespace hexmag {
+
+double box_distance(const RoiBox& box, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = box.axes.transpose() * (p - box.centre);
+  const Eigen::Vector3d lo(-box.extent.x(), -box.extent.y(), 0), hi = box.extent;
+  return (q - q.cwiseMax(lo).cwiseMin(hi)).norm();
+}
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string scale_text(const std::array<double, 3>& s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3gx%.3gx%.3g", s[0], s[1], s[2]);
+  return buf;
+}
+
+// The ROI that moves p most, estimated as the largest displacement / distance over the surface
+// vertices each ROI moves (a harmonic displacement decays about as 1 / distance); -1 if none.
+int dominant_roi(const SurfaceMagnification& sm, const Eigen::MatrixX3d& V0, const Eigen::Vector3d& p) {
+  int best = -1;
+  double score = 0;
+  for (size_t v = 0; v < sm.vertex_roi.size(); ++v) {
+    if (sm.vertex_roi[v] < 0) continue;
+    const Eigen::Index i = static_cast<Eigen::Index>(v);
+    const double moved = (sm.V.row(i) - V0.row(i)).norm();
+    const double sv = moved / ((V0.row(i).transpose() - p).norm() + 1e-300);
+    if (sv > score) {
+      score = sv;
+      best = sm.vertex_roi[v];
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const VolumeParams& vp,
+                      VolumeMagnification& out, std::vector<StageStats>* stages) {
+  out = VolumeMagnification{};
+  StageStats st_tet("tetrahedralize"), st_surf("magnify surface"), st_si("self-intersection"),
+      st_int("interior");
+  Status s = tetrahedralize(seg.surface, vp.tet, out.original, &st_tet);
+  if (!s) return s;
+  out.surface_vertices = seg.surface.V.rows();
+  Segmentation work = seg;
+  std::vector<int> roi_segment;  // index in rois -> segment id
+  for (const auto& g : seg.segments)
+    if (g.roi) {
+      RoiVolume r;
+      r.id = g.id;
+      r.scale_asked = r.scale_used = g.scale;
+      out.rois.push_back(r);
+      roi_segment.push_back(g.id);
+    }
+  const int nr = static_cast<int>(out.rois.size());
+  std::vector<int> reduced(nr, 0);
+  // (factor - 1) of ROI k times reduction^reduced[k]; the last round leaves the ROI unmagnified
+  auto reduce = [&](const std::set<int>& which, StageStats& st, const std::string& why) {
+    for (int k : which) {
+      ++reduced[k];
+      auto& sc = work.segments[roi_segment[k]].scale;
+      for (int a = 0; a < 3; ++a) {
+        sc[a] = reduced[k] >= vp.max_reductions ? 1.0 : 1 + (sc[a] - 1) * vp.reduction;
+      }
+      st.warn("ROI " + std::to_string(out.rois[k].id) + ": " + why + "; factor reduced to " + scale_text(sc));
+    }
+  };
+  out.deformed = out.original;
+  const CornerMesh corners = tet_corners(out.original);
+  std::vector<char> locked(out.original.V.rows(), 0);
+  std::fill(locked.begin(), locked.begin() + out.surface_vertices, 1);
+  for (int round = 0;; ++round) {
+    if (round > vp.max_reductions * std::max(nr, 1) + 1)
+      return Status::error("magnify: no factor reduction removed the self-intersections and inverted tets");
+    // 1. the surface
+    auto t0 = std::chrono::steady_clock::now();
+    SurfaceMagnification sm;
+    StageStats st_one;
+    s = magnify_surface(work, mp, sm, &st_one);
+    if (!s) return s;
+    st_surf.seconds += seconds_since(t0);
+    if (round == 0) st_surf.figures = st_one.figures;
+    for (int k = 0; k < nr; ++k) out.rois[k].box = sm.rois[k].box;
+    // 2. self-intersections of the deformed surface, traced to the ROIs whose vertices moved
+    t0 = std::chrono::steady_clock::now();
+    std::vector<std::array<int, 2>> pairs;
+    const TriMesh deformed_surface{sm.V, seg.surface.F};
+    out.self_intersections = cgal::self_intersecting_pairs(deformed_surface, 1000, &pairs);
+    st_si.seconds += seconds_since(t0);
+    if (out.self_intersections > 0) {
+      std::set<int> which;
+      for (const auto& pr : pairs)
+        for (int f : pr)
+          for (int j = 0; j < 3; ++j)
+            if (sm.vertex_roi[seg.surface.F(f, j)] >= 0) which.insert(sm.vertex_roi[seg.surface.F(f, j)]);
+      if (which.empty()) return Status::error("magnify: the deformed surface intersects itself away from every ROI");
+      ++out.reductions;
+      reduce(which, st_si, std::to_string(out.self_intersections) + " self-intersecting face pairs");
+      continue;
+    }
+    // 3. the interior follows the surface; untangle what it inverts
+    t0 = std::chrono::steady_clock::now();
+    out.deformed.V = out.original.V;
+    out.deformed.V.topRows(out.surface_vertices) = sm.V;
+    s = harmonic_interior(out.original, out.surface_vertices, out.deformed.V);
+    if (!s) return Status::error("magnify: " + s.message());
+    const UntangleReport u = untangle(corners, locked, vp.untangle, out.deformed.V);
+    st_int.seconds += seconds_since(t0);
+    out.repaired_tets = u.inverted_before - u.inverted_after;
+    out.inverted_tets = u.inverted_after;
+    if (u.inverted_after > 0) {
+      const Eigen::VectorXd vol = tet_volumes(out.deformed);
+      std::set<int> which;
+      for (Eigen::Index t = 0; t < vol.size(); ++t)
+        if (vol[t] <= 0) {
+          Eigen::Vector3d c = Eigen::Vector3d::Zero();
+          for (int k = 0; k < 4; ++k) c += out.original.V.row(out.original.T(t, k)).transpose() / 4;
+          const int k = dominant_roi(sm, seg.surface.V, c);
+          if (k >= 0) which.insert(k);
+        }
+      // an ROI already at factor 1 moves nothing: then the others are to blame
+      auto magnified = [&](int k) {
+        const auto& sc = work.segments[roi_segment[k]].scale;
+        return sc[0] != 1 || sc[1] != 1 || sc[2] != 1;
+      };
+      for (auto it = which.begin(); it != which.end();) it = magnified(*it) ? std::next(it) : which.erase(it);
+      if (which.empty())
+        for (int k = 0; k < nr; ++k)
+          if (magnified(k)) which.insert(k);
+      if (which.empty()) return Status::error("magnify: tets stay inverted with every ROI unmagnified");
+      ++out.reductions;
+      reduce(which, st_int, std::to_string(u.inverted_after) + " tets stay inverted after untangling");
+      continue;
+    }
+    st_int.add("untangled_tets", static_cast<double>(out.repaired_tets));
+    st_int.add("untangle_iterations", static_cast<double>(u.inner));
+    break;
+  }
+  // 4. the report
+  const Eigen::VectorXd v0 = tet_volumes(out.original), v1 = tet_volumes(out.deformed);
+  for (Eigen::Index t = 0; t < v0.size(); ++t) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) c += out.original.V.row(out.original.T(t, k)).transpose() / 4;
+    for (auto& r : out.rois)
+      if (box_distance(r.box, c) == 0) {
+        r.volume_before += v0[t];
+        r.volume_after += v1[t];
+      }
+  }
+  for (int k = 0; k < nr; ++k) out.rois[k].scale_used = work.segments[roi_segment[k]].scale;
+  st_si.add("reductions", out.reductions);
+  st_si.add("self_intersections", static_cast<double>(out.self_intersections));
+  st_int.add("inverted_tets", static_cast<double>(out.inverted_tets));
+  st_int.add("min_volume_ratio", (v1.array() / v0.array()).minCoeff());
+  if (stages) {
+    for (auto* st : {&st_tet, &st_surf, &st_si, &st_int}) stages->push_back(*st);
+  }
+  return {};
+}
+
+}  // namespace hexmag

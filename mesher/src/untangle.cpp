@@ -1,0 +1,223 @@
+#include "hexmag/untangle.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "hexmag/hex_topology.h"
+
+namespace hexmag {
+
+CornerMesh tet_corners(const TetMesh& ref) {
+  CornerMesh cm;
+  const Eigen::Index nt = ref.T.rows();
+  cm.corners = ref.T;
+  cm.inverse_reference.resize(nt);
+  cm.weight.resize(nt);
+  cm.element.resize(nt);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    Eigen::Matrix3d W;
+    for (int k = 0; k < 3; ++k) W.col(k) = (ref.V.row(ref.T(t, k + 1)) - ref.V.row(ref.T(t, 0))).transpose();
+    cm.inverse_reference[t] = W.inverse();
+    cm.weight[t] = std::abs(W.determinant()) / 6;
+    cm.element[t] = static_cast<int>(t);
+  }
+  return cm;
+}
+
+CornerMesh hex_corners(const HexMesh& m, const Eigen::VectorXd& h) {
+  CornerMesh cm;
+  const Eigen::Index nh = m.H.rows();
+  cm.corners.resize(8 * nh, 4);
+  cm.inverse_reference.resize(8 * nh);
+  cm.weight.resize(8 * nh);
+  cm.element.resize(8 * nh);
+  for (Eigen::Index e = 0; e < nh; ++e)
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Index i = 8 * e + c;
+      cm.corners(i, 0) = m.H(e, c);
+      for (int k = 0; k < 3; ++k) cm.corners(i, k + 1) = m.H(e, kHexCornerNeighbors[c][k]);
+      cm.inverse_reference[i] = Eigen::Matrix3d::Identity() / h[e];
+      cm.weight[i] = h[e] * h[e] * h[e] / 8;
+      cm.element[i] = static_cast<int>(e);
+    }
+  return cm;
+}
+
+namespace {
+
+Eigen::Matrix3d edge_matrix(const CornerMesh& cm, const Eigen::MatrixX3d& V, Eigen::Index c) {
+  Eigen::Matrix3d E;
+  for (int k = 0; k < 3; ++k) E.col(k) = (V.row(cm.corners(c, k + 1)) - V.row(cm.corners(c, 0))).transpose();
+  return E;
+}
+
+double chi(double d, double eps) {
+  const double s = std::sqrt(eps * eps + d * d);
+  return d > 0 ? 0.5 * (d + s) : 0.5 * eps * eps / (s - d);
+}
+double chi_derivative(double d, double eps) { return 0.5 + 0.5 * d / std::sqrt(eps * eps + d * d); }
+
+// Energy at V; gradient (#V x 3) if asked.  Corners whose four vertices are locked are skipped.
+struct Energy {
+  const CornerMesh& cm;
+  const std::vector<char>& active;  // per corner
+  double theta, eps;
+  double operator()(const Eigen::MatrixX3d& V, Eigen::MatrixX3d* grad) const {
+    double e = 0;
+    if (grad) grad->setZero(V.rows(), 3);
+    for (Eigen::Index c = 0; c < cm.corners.rows(); ++c) {
+      if (!active[c]) continue;
+      const Eigen::Matrix3d& Wi = cm.inverse_reference[c];
+      const Eigen::Matrix3d J = edge_matrix(cm, V, c) * Wi;
+      const double det = J.determinant(), ch = chi(det, eps), fro = J.squaredNorm();
+      const double ch23 = std::cbrt(ch * ch);
+      const double f = fro / ch23, g = (det * det + 1) / ch;
+      const double w = cm.weight[c];
+      e += w * ((1 - theta) * f + theta * g);
+      if (!grad) continue;
+      Eigen::Matrix3d cof;  // d det / dJ
+      cof.col(0) = J.col(1).cross(J.col(2));
+      cof.col(1) = J.col(2).cross(J.col(0));
+      cof.col(2) = J.col(0).cross(J.col(1));
+      const double dch = chi_derivative(det, eps);
+      const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23 * ch) * dch +
+                          theta * (2 * det / ch - (det * det + 1) / (ch * ch) * dch);
+      const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23 * J + ddet * cof);
+      const Eigen::Matrix3d dE = dJ * Wi.transpose();  // J = E Wi
+      for (int k = 0; k < 3; ++k) {
+        grad->row(cm.corners(c, k + 1)) += dE.col(k).transpose();
+        grad->row(cm.corners(c, 0)) -= dE.col(k).transpose();
+      }
+    }
+    return e;
+  }
+};
+
+// L-BFGS over the free vertices (two-loop recursion, backtracking Armijo line search).
+long long lbfgs(const Energy& energy, const std::vector<char>& locked, int max_iter, int memory,
+                Eigen::MatrixX3d& V) {
+  auto mask = [&](Eigen::MatrixX3d& g) {
+    if (locked.empty()) return;
+    for (Eigen::Index i = 0; i < g.rows(); ++i)
+      if (locked[i]) g.row(i).setZero();
+  };
+  auto dot = [](const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) { return (a.array() * b.array()).sum(); };
+  Eigen::MatrixX3d g;
+  double e = energy(V, &g);
+  mask(g);
+  std::deque<std::pair<Eigen::MatrixX3d, Eigen::MatrixX3d>> hist;  // (s, y)
+  long long it = 0;
+  for (; it < max_iter; ++it) {
+    const double gnorm = std::sqrt(dot(g, g));
+    if (!(gnorm > 1e-14 * (1 + std::abs(e)))) break;
+    Eigen::MatrixX3d q = g;
+    std::vector<double> alpha(hist.size());
+    for (int k = static_cast<int>(hist.size()) - 1; k >= 0; --k) {
+      alpha[k] = dot(hist[k].first, q) / dot(hist[k].second, hist[k].first);
+      q -= alpha[k] * hist[k].second;
+    }
+    if (!hist.empty()) q *= dot(hist.back().first, hist.back().second) / dot(hist.back().second, hist.back().second);
+    else q /= gnorm;  // first step: unit length
+    for (size_t k = 0; k < hist.size(); ++k) {
+      const double beta = dot(hist[k].second, q) / dot(hist[k].second, hist[k].first);
+      q += (alpha[k] - beta) * hist[k].first;
+    }
+    Eigen::MatrixX3d d = -q;
+    double slope = dot(g, d);
+    if (!(slope < 0)) {  // not a descent direction: restart from the gradient
+      hist.clear();
+      d = -g / gnorm;
+      slope = dot(g, d);
+    }
+    double step = 1, e_new = 0;
+    Eigen::MatrixX3d Vn, gn;
+    bool ok = false;
+    for (int b = 0; b < 40; ++b, step *= 0.5) {
+      Vn = V + step * d;
+      e_new = energy(Vn, nullptr);
+      if (std::isfinite(e_new) && e_new <= e + 1e-4 * step * slope) {
+        ok = true;
+        break;
+      }
+    }
+    if (!ok) break;
+    e_new = energy(Vn, &gn);
+    mask(gn);
+    Eigen::MatrixX3d s = Vn - V, y = gn - g;
+    V = std::move(Vn);
+    const bool converged = std::abs(e - e_new) <= 1e-9 * std::abs(e);
+    e = e_new;
+    g = std::move(gn);
+    if (dot(s, y) > 1e-300) {
+      hist.emplace_back(std::move(s), std::move(y));
+      if (static_cast<int>(hist.size()) > memory) hist.pop_front();
+    }
+    if (converged) break;
+  }
+  return it;
+}
+
+}  // namespace
+
+Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d& V) {
+  Eigen::VectorXd d(cm.corners.rows());
+  for (Eigen::Index c = 0; c < cm.corners.rows(); ++c) d[c] = (edge_matrix(cm, V, c) * cm.inverse_reference[c]).determinant();
+  return d;
+}
+
+UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& o,
+                        Eigen::MatrixX3d& V) {
+  UntangleReport r;
+  const Eigen::Index nc = cm.corners.rows();
+  std::vector<char> active(nc, 1);
+  if (!locked.empty())
+    for (Eigen::Index c = 0; c < nc; ++c) {
+      bool all = true;
+      for (int k = 0; k < 4; ++k) all = all && locked[cm.corners(c, k)];
+      active[c] = !all;
+    }
+  auto min_det = [&](long long* inverted) {
+    const Eigen::VectorXd d = corner_determinants(cm, V);
+    *inverted = (d.array() <= 0).count();
+    return nc > 0 ? d.minCoeff() : 1.0;
+  };
+  double md = min_det(&r.inverted_before);
+  r.min_det_before = md;
+  r.inverted_after = r.inverted_before;
+  r.min_det_after = md;
+  if (nc == 0 || (o.stop_when_untangled && r.inverted_before == 0)) return r;
+  // eps: start where the most inverted corner still has a finite, well-scaled energy
+  double eps = md > 0 ? 1e-3 : std::sqrt(1e-12 + 0.04 * md * md);
+  double e_prev = Energy{cm, active, o.theta, eps}(V, nullptr);
+  long long best = r.inverted_before;
+  int stalled = 0;
+  for (r.outer = 0; r.outer < o.max_outer && stalled < o.max_stalled;) {
+    ++r.outer;
+    const Energy energy{cm, active, o.theta, eps};
+    r.inner += lbfgs(energy, locked, o.max_inner, o.memory, V);
+    const double e = energy(V, nullptr);
+    long long inv = 0;
+    md = min_det(&inv);
+    r.inverted_after = inv;
+    r.min_det_after = md;
+    if (inv < best) {
+      best = inv;
+      stalled = 0;
+    } else if (inv > 0) {
+      ++stalled;
+    }
+    // Garanzha et al.'s schedule: shrink eps as fast as the energy falls
+    const double sigma = std::max(1 - e / e_prev, 0.1);
+    const double mu = (1 - sigma) * chi(md, eps);
+    if (md < mu) eps = 2 * std::sqrt(mu * (mu - md));
+    else eps = 1e-10;
+    if (inv == 0 && (o.stop_when_untangled || std::abs(e_prev - e) <= 1e-4 * std::abs(e))) break;
+    e_prev = Energy{cm, active, o.theta, eps}(V, nullptr);
+  }
+  return r;
+}
+
+}  // namespace hexmag

@@ -1,0 +1,108 @@
+// hexmag magnify on public models: the tet map is valid, the report says what was done, runs
+// repeat exactly, bad input and bad options fail cleanly.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "cli/cli_util.h"
+#include "test_util.h"
+
+using namespace hexmag;
+using test::CliRun;
+using test::read_json;
+using test::run;
+
+namespace {
+
+std::string model(const std::string& name) { return test::data_dir() + "/meshes/" + name + ".off"; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST(CliMagnify, PublicModelsGiveAValidMapAndReportTheFactors) {
+  for (const char* name : {"bear", "bunny00", "knot"}) {
+    const std::string vtk = test::tmp_path(std::string(name) + "_mag.vtk"), json = test::tmp_path(std::string(name) + "_mag.json");
+    const CliRun c = run("magnify " + model(name) + " -o " + vtk + " --json " + json);
+    ASSERT_EQ(c.code, 0) << name << ": " << c.err;
+    const nlohmann::json j = read_json(json);
+    EXPECT_EQ(j["inverted_tets"].get<long long>(), 0) << name;
+    EXPECT_EQ(j["self_intersections"].get<long long>(), 0) << name;
+    EXPECT_GT(j["tets"].get<long long>(), 10000) << name;
+    ASSERT_GE(j["rois"].size(), 1u) << name;
+    for (const auto& r : j["rois"]) {
+      for (int a = 0; a < 3; ++a) {
+        const double asked = r["scale_asked"][a].get<double>(), used = r["scale_used"][a].get<double>();
+        EXPECT_GE(used, 1.0) << name;
+        EXPECT_LE(used, asked + 1e-12) << name;
+      }
+      // a magnified ROI's volume grows, and never by more than its factors allow (plus slack for
+      // the tets of the band that the box also holds)
+      const double s = r["scale_used"][0].get<double>() * r["scale_used"][1].get<double>() * r["scale_used"][2].get<double>();
+      const double before = r["volume_before"].get<double>(), after = r["volume_after"].get<double>();
+      if (before > 0 && s > 1.2) {
+        EXPECT_GT(after / before, 1.0) << name << " ROI " << r["id"];
+        EXPECT_LT(after / before, 1.2 * s) << name << " ROI " << r["id"];
+      }
+    }
+    // both meshes written, same connectivity (the cell block is identical text)
+    const std::string d = slurp(vtk), o = slurp(test::tmp_path(std::string(name) + "_mag.original.vtk"));
+    ASSERT_FALSE(d.empty());
+    ASSERT_FALSE(o.empty());
+    auto cells = [](const std::string& t) { return t.substr(t.find("CELLS"), t.find("CELL_DATA") - t.find("CELLS")); };
+    EXPECT_EQ(cells(d), cells(o)) << name;
+    EXPECT_NE(d.substr(0, d.find("CELLS")), o.substr(0, o.find("CELLS"))) << name << ": the points moved";
+  }
+}
+
+TEST(CliMagnify, SameInputSameMeshWhateverTheOtherOptions) {
+  // --json and --surface only add outputs: the deformed mesh must not change (it did, before the
+  // skeleton ran in a deterministic arena).
+  const std::string a = test::tmp_path("bunny_a.vtk"), b = test::tmp_path("bunny_b.vtk");
+  ASSERT_EQ(run("magnify " + model("bunny00") + " -o " + a).code, 0);
+  ASSERT_EQ(run("magnify " + model("bunny00") + " -o " + b + " --json " + test::tmp_path("b.json") +
+                " --surface " + test::tmp_path("b.ply")).code, 0);
+  EXPECT_EQ(slurp(a), slurp(b));
+}
+
+TEST(CliMagnify, ExplicitScaleIsUsedOrReducedAndSaidSo) {
+  const std::string json = test::tmp_path("bunny_scale.json");
+  const CliRun c = run("magnify " + model("bunny00") + " --roi none --scale 1=2.5 -o " + test::tmp_path("bs.vtk") + " --json " + json);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(json);
+  ASSERT_EQ(j["rois"].size(), 1u);
+  EXPECT_EQ(j["rois"][0]["id"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(j["rois"][0]["scale_asked"][0].get<double>(), 2.5);
+  if (j["reductions"].get<int>() == 0) {
+    EXPECT_DOUBLE_EQ(j["rois"][0]["scale_used"][0].get<double>(), 2.5);
+  } else {
+    EXPECT_LT(j["rois"][0]["scale_used"][0].get<double>(), 2.5);
+    EXPECT_NE(c.out.find("factor reduced"), std::string::npos);
+  }
+}
+
+TEST(CliMagnify, BadInputAndOptionsFailCleanly) {
+  const std::string open = test::tmp_path("open_tet.off");
+  {
+    std::ofstream f(open);
+    f << "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n";
+  }
+  CliRun c = run("magnify " + open + " -o " + test::tmp_path("x.vtk"));
+  EXPECT_EQ(c.code, 1);
+  EXPECT_NE(c.err.find(open), std::string::npos) << c.err;
+  c = run("magnify " + model("bunny00") + " -o " + test::tmp_path("x.vtu"));
+  EXPECT_EQ(c.code, 2) << c.err;
+  c = run("magnify " + model("bunny00") + " --tet-quality 1.0");
+  EXPECT_EQ(c.code, 2) << c.err;
+  c = run("magnify " + model("bunny00") + " --scale 99=2");
+  EXPECT_EQ(c.code, 1) << c.err;
+  EXPECT_NE(c.err.find("99"), std::string::npos) << c.err;
+  c = run("magnify " + test::tmp_path("missing.off"));
+  EXPECT_EQ(c.code, 1);
+}

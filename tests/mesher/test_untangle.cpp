@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+
+#include "hexmag/quality.h"
+#include "hexmag/shapes.h"
+#include "hexmag/tetrahedralize.h"
+#include "hexmag/untangle.h"
+
+using namespace hexmag;
+
+namespace {
+
+// n^3 unit-cube grid of hexes of edge 1/n.
+HexMesh cube_grid(int n) {
+  HexMesh m;
+  const int p = n + 1;
+  m.V.resize(p * p * p, 3);
+  auto id = [p](int i, int j, int k) { return i + p * (j + p * k); };
+  for (int k = 0; k < p; ++k)
+    for (int j = 0; j < p; ++j)
+      for (int i = 0; i < p; ++i) m.V.row(id(i, j, k)) << double(i) / n, double(j) / n, double(k) / n;
+  m.H.resize(n * n * n, 8);
+  int e = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        m.H.row(e++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+            id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
+  return m;
+}
+
+std::vector<char> boundary_of_grid(const HexMesh& m) {
+  std::vector<char> b(m.V.rows(), 0);
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+    for (int k = 0; k < 3; ++k) b[i] = b[i] || m.V(i, k) < 1e-12 || m.V(i, k) > 1 - 1e-12;
+  return b;
+}
+
+}  // namespace
+
+TEST(Untangle, TetMeshWithFoldedInteriorVertices) {
+  const TriMesh s = uv_sphere(1.0, 24);
+  TetMesh t;
+  TetParams p;
+  p.max_volume_rel = 2e-4;
+  ASSERT_TRUE(tetrahedralize(s, p, t).ok());
+  const Eigen::Index nb = s.V.rows();
+  ASSERT_GT(t.V.rows(), nb + 50);
+  Eigen::MatrixX3d V = t.V;
+  for (Eigen::Index i = nb; i < V.rows(); i += 17) V.row(i) += Eigen::RowVector3d(0.15, -0.1, 0.12);
+  ASSERT_GT((tet_volumes(TetMesh{V, t.T}).array() <= 0).count(), 0);
+  std::vector<char> locked(V.rows(), 0);
+  std::fill(locked.begin(), locked.begin() + nb, 1);
+  const CornerMesh cm = tet_corners(t);
+  const UntangleReport r = untangle(cm, locked, UntangleOptions{}, V);
+  EXPECT_GT(r.inverted_before, 0);
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_GT(tet_volumes(TetMesh{V, t.T}).minCoeff(), 0);
+  EXPECT_EQ((V.topRows(nb) - t.V.topRows(nb)).cwiseAbs().maxCoeff(), 0.0);  // the locked ones stay
+}
+
+TEST(Untangle, IdentityIsAFixedPointOfTheTetEnergy) {
+  // J = I everywhere is the minimum of both terms: nothing moves.
+  const TriMesh s = uv_sphere(1.0, 16);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  Eigen::MatrixX3d V = t.V;
+  std::vector<char> locked(V.rows(), 0);
+  std::fill(locked.begin(), locked.begin() + s.V.rows(), 1);
+  UntangleOptions o;
+  o.stop_when_untangled = false;
+  const UntangleReport r = untangle(tet_corners(t), locked, o, V);
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_LT((V - t.V).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(Untangle, HexGridWithAnInvertedInteriorVertex) {
+  HexMesh m = cube_grid(4);
+  const std::vector<char> locked = boundary_of_grid(m);
+  // push the interior vertex (1,1,1)/4 past its neighbour (2,2,2)/4: its hexes invert
+  const int p = 5, v = 1 + p * (1 + p * 1);
+  m.V.row(v) << 0.6, 0.6, 0.6;
+  const Eigen::VectorXd sj0 = scaled_jacobian(m);
+  ASSERT_LE(sj0.minCoeff(), 0);
+  const CornerMesh cm = hex_corners(m, Eigen::VectorXd::Constant(m.H.rows(), 0.25));
+  UntangleOptions o;
+  o.stop_when_untangled = false;  // untangle, then optimize the shapes
+  const UntangleReport r = untangle(cm, locked, o, m.V);
+  EXPECT_GT(r.inverted_before, 0);
+  EXPECT_EQ(r.inverted_after, 0);
+  const Eigen::VectorXd sj = scaled_jacobian(m);
+  EXPECT_GT(sj.minCoeff(), 0.9) << "the optimum is the regular grid";
+}
+
+TEST(Untangle, ResultDoesNotDependOnTheScaleOfTheModel) {
+  for (double scale : {1e-3, 1e3}) {
+    HexMesh m = cube_grid(3);
+    const std::vector<char> locked = boundary_of_grid(m);
+    m.V.row(1 + 4 * (1 + 4 * 1)) << 0.5, 0.55, 0.6;
+    m.V *= scale;
+    const CornerMesh cm = hex_corners(m, Eigen::VectorXd::Constant(m.H.rows(), scale / 3));
+    UntangleOptions o;
+    o.stop_when_untangled = false;
+    const UntangleReport r = untangle(cm, locked, o, m.V);
+    EXPECT_EQ(r.inverted_after, 0) << "scale " << scale;
+    EXPECT_GT(scaled_jacobian(m).minCoeff(), 0.9) << "scale " << scale;
+  }
+}
