@@ -32,7 +32,8 @@ add_library(hexmag_mesher STATIC
   src/magnify.cpp
   src/magnify_volume.cpp
   src/tet_deform.cpp
-  src/untangle.cpp)
+  src/untangle.cpp
+  src/map_back.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.

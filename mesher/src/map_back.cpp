@@ -1,0 +1,137 @@
+#include "hexmag/map_back.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+namespace hexmag {
+
+TetLocator::TetLocator(const TetMesh& mesh) : mesh_(mesh) {
+  const int nt = static_cast<int>(mesh.T.rows());
+  order_.resize(nt);
+  std::iota(order_.begin(), order_.end(), 0);
+  lo_.resize(nt);
+  hi_.resize(nt);
+  centre_.resize(nt);
+  for (int t = 0; t < nt; ++t) {
+    lo_[t] = hi_[t] = mesh.V.row(mesh.T(t, 0)).transpose();
+    for (int k = 1; k < 4; ++k) {
+      lo_[t] = lo_[t].cwiseMin(mesh.V.row(mesh.T(t, k)).transpose());
+      hi_[t] = hi_[t].cwiseMax(mesh.V.row(mesh.T(t, k)).transpose());
+    }
+    centre_[t] = 0.5 * (lo_[t] + hi_[t]);
+  }
+  if (mesh.V.rows() > 0) diag_ = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+  if (nt > 0) build(0, nt);
+}
+
+int TetLocator::build(int begin, int end) {
+  const int id = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  Eigen::Vector3d lo = lo_[order_[begin]], hi = hi_[order_[begin]], clo = centre_[order_[begin]], chi = clo;
+  for (int i = begin; i < end; ++i) {
+    const int t = order_[i];
+    lo = lo.cwiseMin(lo_[t]);
+    hi = hi.cwiseMax(hi_[t]);
+    clo = clo.cwiseMin(centre_[t]);
+    chi = chi.cwiseMax(centre_[t]);
+  }
+  nodes_[id].lo = lo;
+  nodes_[id].hi = hi;
+  if (end - begin <= 4) {
+    nodes_[id].begin = begin;
+    nodes_[id].end = end;
+    return id;
+  }
+  int axis = 0;
+  (chi - clo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int a, int b) { return centre_[a][axis] < centre_[b][axis]; });
+  const int l = build(begin, mid), r = build(mid, end);
+  nodes_[id].left = l;
+  nodes_[id].right = r;
+  return id;
+}
+
+Eigen::Vector4d TetLocator::barycentric(int t, const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d a = mesh_.V.row(mesh_.T(t, 0)).transpose();
+  Eigen::Matrix3d D;
+  for (int k = 0; k < 3; ++k) D.col(k) = mesh_.V.row(mesh_.T(t, k + 1)).transpose() - a;
+  const Eigen::Vector3d x = D.partialPivLu().solve(p - a);
+  return Eigen::Vector4d(1 - x.sum(), x[0], x[1], x[2]);
+}
+
+bool TetLocator::locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const {
+  tet = -1;
+  if (nodes_.empty()) return false;
+  // tets whose box lies within r of p, best smallest coordinate first
+  auto search = [&](double r, double& best) {
+    std::vector<int> stack{0};
+    while (!stack.empty()) {
+      const Node& n = nodes_[stack.back()];
+      stack.pop_back();
+      if (((p - n.hi).array() > r).any() || ((n.lo - p).array() > r).any()) continue;
+      if (n.left >= 0) {
+        stack.push_back(n.left);
+        stack.push_back(n.right);
+        continue;
+      }
+      for (int i = n.begin; i < n.end; ++i) {
+        const int t = order_[i];
+        if (((p - hi_[t]).array() > r).any() || ((lo_[t] - p).array() > r).any()) continue;
+        const Eigen::Vector4d b = barycentric(t, p);
+        if (b.minCoeff() > best) {
+          best = b.minCoeff();
+          tet = t;
+          bary = b;
+        }
+      }
+    }
+  };
+  double best = -std::numeric_limits<double>::infinity();
+  search(1e-12 * diag_, best);
+  if (best >= -1e-9) return true;
+  for (double r = 1e-3 * diag_; r < 4 * diag_; r *= 4) {
+    search(r, best);
+    if (tet >= 0) break;
+  }
+  if (tet < 0) return false;
+  bary = bary.cwiseMax(0.0);
+  bary /= bary.sum();
+  return false;
+}
+
+Status map_back(const TetMesh& deformed, const TetMesh& original, const Eigen::MatrixX3d& X, Eigen::MatrixX3d& Y,
+                MapBackReport* report) {
+  if (deformed.T.rows() != original.T.rows() || deformed.V.rows() != original.V.rows() || deformed.T != original.T)
+    return Status::error("map back: the deformed and original tet meshes do not share their connectivity");
+  if (deformed.T.rows() == 0) return Status::error("map back: the tet mesh is empty");
+  const TetLocator loc(deformed);
+  const double diag = (deformed.V.colwise().maxCoeff() - deformed.V.colwise().minCoeff()).norm();
+  MapBackReport r;
+  r.points = X.rows();
+  Y.resize(X.rows(), 3);
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    int t = -1;
+    Eigen::Vector4d b;
+    const Eigen::Vector3d x = X.row(i).transpose();
+    const bool inside = loc.locate(x, t, b);
+    if (t < 0) return Status::error("map back: point " + std::to_string(i) + " could not be located");
+    Eigen::Vector3d y = Eigen::Vector3d::Zero(), z = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) {
+      y += b[k] * original.V.row(original.T(t, k)).transpose();
+      z += b[k] * deformed.V.row(deformed.T(t, k)).transpose();
+    }
+    Y.row(i) = y.transpose();
+    if (!inside) {
+      ++r.outside;
+      r.max_outside_rel = std::max(r.max_outside_rel, (z - x).norm() / diag);
+    }
+  }
+  if (report) *report = r;
+  return {};
+}
+
+}  // namespace hexmag
