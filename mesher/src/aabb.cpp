@@ -28,58 +28,73 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
-TriangleTree::TriangleTree(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) : V_(V), F_(F) {
-  const int nf = static_cast<int>(F_.rows());
-  order_.resize(nf);
-  centroid_.resize(nf);
-  for (int f = 0; f < nf; ++f) {
-    order_[f] = f;
-    centroid_[f] = (V_.row(F_(f, 0)) + V_.row(F_(f, 1)) + V_.row(F_(f, 2))).transpose() / 3.0;
+BoxTree::BoxTree(const std::vector<Eigen::Vector3d>& lo, const std::vector<Eigen::Vector3d>& hi) {
+  const int n = static_cast<int>(lo.size());
+  order.resize(n);
+  std::vector<Eigen::Vector3d> centre(n);
+  for (int i = 0; i < n; ++i) {
+    order[i] = i;
+    centre[i] = 0.5 * (lo[i] + hi[i]);
   }
-  nodes_.reserve(2 * static_cast<size_t>(nf) / 2 + 1);
-  if (nf > 0) build(0, nf);
+  nodes.reserve(static_cast<size_t>(n) / 2 + 1);
+  if (n > 0) build(0, n, lo, hi, centre);
 }
 
-int TriangleTree::build(int begin, int end) {
-  const int id = static_cast<int>(nodes_.size());
-  nodes_.emplace_back();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo, clo = lo, chi = hi;
+int BoxTree::build(int begin, int end, const std::vector<Eigen::Vector3d>& lo, const std::vector<Eigen::Vector3d>& hi,
+                   const std::vector<Eigen::Vector3d>& centre) {
+  const int id = static_cast<int>(nodes.size());
+  nodes.emplace_back();
+  Eigen::Vector3d blo = lo[order[begin]], bhi = hi[order[begin]], clo = centre[order[begin]], chi = clo;
   for (int i = begin; i < end; ++i) {
-    const int f = order_[i];
-    for (int k = 0; k < 3; ++k) {
-      lo = lo.cwiseMin(V_.row(F_(f, k)).transpose());
-      hi = hi.cwiseMax(V_.row(F_(f, k)).transpose());
-    }
-    clo = clo.cwiseMin(centroid_[f]);
-    chi = chi.cwiseMax(centroid_[f]);
+    const int t = order[i];
+    blo = blo.cwiseMin(lo[t]);
+    bhi = bhi.cwiseMax(hi[t]);
+    clo = clo.cwiseMin(centre[t]);
+    chi = chi.cwiseMax(centre[t]);
   }
-  nodes_[id].lo = lo;
-  nodes_[id].hi = hi;
+  nodes[id].lo = blo;
+  nodes[id].hi = bhi;
   if (end - begin <= 4) {
-    nodes_[id].begin = begin;
-    nodes_[id].end = end;
+    nodes[id].begin = begin;
+    nodes[id].end = end;
     return id;
   }
-  int axis;
+  int axis = 0;
   (chi - clo).maxCoeff(&axis);
   const int mid = (begin + end) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) { return centroid_[a][axis] < centroid_[b][axis]; });
-  const int l = build(begin, mid);
-  const int r = build(mid, end);
-  nodes_[id].left = l;
-  nodes_[id].right = r;
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                   [&](int a, int b) { return centre[a][axis] < centre[b][axis]; });
+  const int l = build(begin, mid, lo, hi, centre);
+  const int r = build(mid, end, lo, hi, centre);
+  nodes[id].left = l;
+  nodes[id].right = r;
   return id;
 }
+
+namespace {
+BoxTree triangle_boxes(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+  std::vector<Eigen::Vector3d> lo(F.rows()), hi(F.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    lo[f] = hi[f] = V.row(F(f, 0)).transpose();
+    for (int k = 1; k < 3; ++k) {
+      lo[f] = lo[f].cwiseMin(V.row(F(f, k)).transpose());
+      hi[f] = hi[f].cwiseMax(V.row(F(f, k)).transpose());
+    }
+  }
+  return BoxTree(lo, hi);
+}
+}  // namespace
+
+TriangleTree::TriangleTree(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F)
+    : V_(V), F_(F), tree_(triangle_boxes(V, F)) {}
 
 double TriangleTree::squared_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest,
                                       int* face) const {
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3d best_point = p;
   int best_face = -1;
-  if (nodes_.empty()) return best;
-  auto box_d2 = [&](const Node& n) {
+  if (tree_.nodes.empty()) return best;
+  auto box_d2 = [&](const BoxTree::Node& n) {
     const Eigen::Vector3d d = (n.lo - p).cwiseMax(p - n.hi).cwiseMax(0.0);
     return d.squaredNorm();
   };
@@ -87,11 +102,11 @@ double TriangleTree::squared_distance(const Eigen::Vector3d& p, Eigen::Vector3d*
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
+    const BoxTree::Node& n = tree_.nodes[stack[--top]];
     if (box_d2(n) >= best) continue;
     if (n.left < 0) {
       for (int i = n.begin; i < n.end; ++i) {
-        const int f = order_[i];
+        const int f = tree_.order[i];
         const Eigen::Vector3d q = closest_point_on_triangle(
             p, V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(),
             V_.row(F_(f, 2)).transpose());
@@ -105,7 +120,7 @@ double TriangleTree::squared_distance(const Eigen::Vector3d& p, Eigen::Vector3d*
       continue;
     }
     // Visit the nearer child first (pushed last).
-    const double dl = box_d2(nodes_[n.left]), dr = box_d2(nodes_[n.right]);
+    const double dl = box_d2(tree_.nodes[n.left]), dr = box_d2(tree_.nodes[n.right]);
     if (dl < dr) {
       stack[top++] = n.right;
       stack[top++] = n.left;

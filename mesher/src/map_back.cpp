@@ -8,51 +8,18 @@
 namespace hexmag {
 
 TetLocator::TetLocator(const TetMesh& mesh) : mesh_(mesh) {
-  const int nt = static_cast<int>(mesh.T.rows());
-  order_.resize(nt);
-  std::iota(order_.begin(), order_.end(), 0);
+  const Eigen::Index nt = mesh.T.rows();
   lo_.resize(nt);
   hi_.resize(nt);
-  centre_.resize(nt);
-  for (int t = 0; t < nt; ++t) {
+  for (Eigen::Index t = 0; t < nt; ++t) {
     lo_[t] = hi_[t] = mesh.V.row(mesh.T(t, 0)).transpose();
     for (int k = 1; k < 4; ++k) {
       lo_[t] = lo_[t].cwiseMin(mesh.V.row(mesh.T(t, k)).transpose());
       hi_[t] = hi_[t].cwiseMax(mesh.V.row(mesh.T(t, k)).transpose());
     }
-    centre_[t] = 0.5 * (lo_[t] + hi_[t]);
   }
+  tree_ = BoxTree(lo_, hi_);
   if (mesh.V.rows() > 0) diag_ = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
-  if (nt > 0) build(0, nt);
-}
-
-int TetLocator::build(int begin, int end) {
-  const int id = static_cast<int>(nodes_.size());
-  nodes_.emplace_back();
-  Eigen::Vector3d lo = lo_[order_[begin]], hi = hi_[order_[begin]], clo = centre_[order_[begin]], chi = clo;
-  for (int i = begin; i < end; ++i) {
-    const int t = order_[i];
-    lo = lo.cwiseMin(lo_[t]);
-    hi = hi.cwiseMax(hi_[t]);
-    clo = clo.cwiseMin(centre_[t]);
-    chi = chi.cwiseMax(centre_[t]);
-  }
-  nodes_[id].lo = lo;
-  nodes_[id].hi = hi;
-  if (end - begin <= 4) {
-    nodes_[id].begin = begin;
-    nodes_[id].end = end;
-    return id;
-  }
-  int axis = 0;
-  (chi - clo).maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) { return centre_[a][axis] < centre_[b][axis]; });
-  const int l = build(begin, mid), r = build(mid, end);
-  nodes_[id].left = l;
-  nodes_[id].right = r;
-  return id;
 }
 
 Eigen::Vector4d TetLocator::barycentric(int t, const Eigen::Vector3d& p) const {
@@ -65,12 +32,12 @@ Eigen::Vector4d TetLocator::barycentric(int t, const Eigen::Vector3d& p) const {
 
 bool TetLocator::locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const {
   tet = -1;
-  if (nodes_.empty()) return false;
+  if (tree_.nodes.empty()) return false;
   // tets whose box lies within r of p, best smallest coordinate first
   auto search = [&](double r, double& best) {
     std::vector<int> stack{0};
     while (!stack.empty()) {
-      const Node& n = nodes_[stack.back()];
+      const BoxTree::Node& n = tree_.nodes[stack.back()];
       stack.pop_back();
       if (((p - n.hi).array() > r).any() || ((n.lo - p).array() > r).any()) continue;
       if (n.left >= 0) {
@@ -79,7 +46,7 @@ bool TetLocator::locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bar
         continue;
       }
       for (int i = n.begin; i < n.end; ++i) {
-        const int t = order_[i];
+        const int t = tree_.order[i];
         if (((p - hi_[t]).array() > r).any() || ((lo_[t] - p).array() > r).any()) continue;
         const Eigen::Vector4d b = barycentric(t, p);
         if (b.minCoeff() > best) {

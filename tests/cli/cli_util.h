@@ -37,6 +37,9 @@ inline CliRun run(const std::string& args) {
   return r;
 }
 
+/// Path of a public model of libcgal-demo: model("bear") -> DATA/meshes/bear.off.
+inline std::string model(const std::string& name) { return data_dir() + "/meshes/" + name + ".off"; }
+
 inline nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
   return nlohmann::json::parse(in);

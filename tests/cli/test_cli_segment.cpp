@@ -10,12 +10,11 @@
 
 using namespace hexmag;
 using test::CliRun;
+using test::model;
 using test::read_json;
 using test::run;
 
 namespace {
-
-std::string model(const std::string& name) { return test::data_dir() + "/meshes/" + name + ".off"; }
 
 struct Result {
   nlohmann::json j;

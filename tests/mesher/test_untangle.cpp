@@ -4,29 +4,13 @@
 #include "hexmag/shapes.h"
 #include "hexmag/tetrahedralize.h"
 #include "hexmag/untangle.h"
+#include "test_util.h"
 
 using namespace hexmag;
 
 namespace {
 
-// n^3 unit-cube grid of hexes of edge 1/n.
-HexMesh cube_grid(int n) {
-  HexMesh m;
-  const int p = n + 1;
-  m.V.resize(p * p * p, 3);
-  auto id = [p](int i, int j, int k) { return i + p * (j + p * k); };
-  for (int k = 0; k < p; ++k)
-    for (int j = 0; j < p; ++j)
-      for (int i = 0; i < p; ++i) m.V.row(id(i, j, k)) << double(i) / n, double(j) / n, double(k) / n;
-  m.H.resize(n * n * n, 8);
-  int e = 0;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        m.H.row(e++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-            id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
-  return m;
-}
+HexMesh cube_grid(int n) { return test::grid(n, n, n); }
 
 std::vector<char> boundary_of_grid(const HexMesh& m) {
   std::vector<char> b(m.V.rows(), 0);

@@ -11,6 +11,25 @@ namespace hexmag {
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
+/// Median-split bounding-volume hierarchy over items given by their boxes; leaves hold at most
+/// 4 items, split along the widest spread of the items' centres.
+struct BoxTree {
+  struct Node {
+    Eigen::Vector3d lo, hi;
+    int left = -1, right = -1;  // children, or -1 for a leaf
+    int begin = 0, end = 0;     // range in order for a leaf
+  };
+  /// @param lo, hi  #N item boxes
+  BoxTree(const std::vector<Eigen::Vector3d>& lo, const std::vector<Eigen::Vector3d>& hi);
+  BoxTree() = default;
+  std::vector<int> order;  ///< item indices, leaves' ranges into it
+  std::vector<Node> nodes;  ///< nodes[0] is the root (empty tree: no nodes)
+
+ private:
+  int build(int begin, int end, const std::vector<Eigen::Vector3d>& lo, const std::vector<Eigen::Vector3d>& hi,
+            const std::vector<Eigen::Vector3d>& centre);
+};
+
 /// AABB tree over a triangle set.  Keeps copies of V and F; immutable after construction.
 class TriangleTree {
  public:
@@ -23,17 +42,9 @@ class TriangleTree {
                           int* face = nullptr) const;
 
  private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    int left = -1, right = -1;  // children, or -1 for a leaf
-    int begin = 0, end = 0;     // range in order_ for a leaf
-  };
-  int build(int begin, int end);
   Eigen::MatrixX3d V_;
   Eigen::MatrixX3i F_;
-  std::vector<int> order_;
-  std::vector<Node> nodes_;
-  std::vector<Eigen::Vector3d> centroid_;
+  BoxTree tree_;
 };
 
 }  // namespace hexmag

@@ -5,6 +5,7 @@
 /// original tet mesh, which has the same connectivity.
 #include <vector>
 
+#include "hexmag/aabb.h"
 #include "hexmag/status.h"
 #include "hexmag/types.h"
 
@@ -23,16 +24,10 @@ class TetLocator {
   bool locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const;
 
  private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    int left = -1, right = -1, begin = 0, end = 0;
-  };
-  int build(int begin, int end);
   Eigen::Vector4d barycentric(int t, const Eigen::Vector3d& p) const;
   const TetMesh& mesh_;
-  std::vector<int> order_;
-  std::vector<Node> nodes_;
-  std::vector<Eigen::Vector3d> lo_, hi_, centre_;
+  std::vector<Eigen::Vector3d> lo_, hi_;
+  BoxTree tree_;
   double diag_ = 0;
 };
 
