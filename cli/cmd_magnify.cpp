@@ -53,23 +53,10 @@ int cmd_magnify(int argc, char** argv) {
     return 1;
   };
   std::vector<StageStats> stages;
-  // 1. read and check
-  StageStats read("read");
-  const double t0 = now_seconds();
+  // 1-2. read, check, segment, ROIs
   TriMesh surf;
-  Status s = load_surface(input, surf, SurfaceCheckParams{}, nullptr, &read);
-  if (!s) return fail(s);
-  read.seconds = seconds_since(t0);
-  read.add("faces", static_cast<double>(surf.F.rows()));
-  stages.push_back(read);
-  // 2. segments and ROIs
-  std::fprintf(stderr, "hexmag magnify: segmenting %s...\n", input.c_str());
-  StageStats seg_stats("segment");
   Segmentation seg;
-  s = segment_surface(surf, sp, seg, &seg_stats);
-  if (!s) return fail(Status::error(input + ": " + s.message()));
-  stages.push_back(seg_stats);
-  s = select_rois(args.str("roi"), args.all("scale"), sp, seg);
+  Status s = read_and_segment(input, args, sp, "magnify", surf, seg, stages);
   if (!s) return fail(s);
   // 3. magnification and the tet map
   std::fprintf(stderr, "hexmag magnify: magnifying...\n");

@@ -19,6 +19,7 @@ const Command kCommands[] = {
     {"info", hexmag::cli::cmd_info, "read and validate a triangle surface, report its figures"},
     {"quality", hexmag::cli::cmd_quality, "quality report of a hex mesh (SJ, singularities, base complex, Hausdorff)"},
     {"segment", hexmag::cli::cmd_segment, "segment a surface by its skeleton and pick the regions of interest"},
+    {"mesh", hexmag::cli::cmd_mesh, "adaptive all-hex mesh of a surface: segment, magnify, extract, map back, optimize"},
     {"magnify", hexmag::cli::cmd_magnify, "magnify the ROIs: deformed surface and the tet map between the two spaces"},
     {"modal", hexmag::cli::cmd_modal, "modal analysis of a hex mesh: eigenvalues of K and of (K, M), mode shapes"},
     {"solve", hexmag::cli::cmd_solve, "static linear elasticity on a hex mesh from a JSON load case"},

@@ -2,6 +2,9 @@
 
 #include <cstdio>
 
+#include "hexmag/surface_check.h"
+#include "report.h"
+
 namespace hexmag::cli {
 
 void declare_segment_options(Args& args) {
@@ -38,6 +41,22 @@ void read_magnify_options(const Args& args, MagnifyParams& mp, VolumeParams& vp)
     throw UsageError("--tet-volume: at least 1e-7 (or 0); smaller bounds ask for billions of tets");
   vp.tet.radius_edge = args.number("tet-quality", 0.0, 100.0);
   if (vp.tet.radius_edge > 0 && vp.tet.radius_edge < 1.1) throw UsageError("--tet-quality: at least 1.1 (or 0)");
+}
+
+Status read_and_segment(const std::string& input, const Args& args, const SegmentParams& sp, const char* command,
+                        TriMesh& surf, Segmentation& seg, std::vector<StageStats>& stages) {
+  StageStats read("read");
+  const double t0 = now_seconds();
+  Status s = load_surface(input, surf, SurfaceCheckParams{}, nullptr, &read);
+  if (!s) return s;
+  read.seconds = seconds_since(t0);
+  read.add("faces", static_cast<double>(surf.F.rows()));
+  stages.push_back(read);
+  std::fprintf(stderr, "hexmag %s: segmenting %s...\n", command, input.c_str());
+  StageStats seg_stats("segment");
+  if (!(s = segment_surface(surf, sp, seg, &seg_stats))) return Status::error(input + ": " + s.message());
+  stages.push_back(seg_stats);
+  return select_rois(args.str("roi"), args.all("scale"), sp, seg);
 }
 
 namespace {

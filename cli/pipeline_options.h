@@ -3,6 +3,9 @@
 // mesh): declared once, read once, so the three commands agree on names, defaults and ranges.
 #include <nlohmann/json.hpp>
 
+#include <string>
+#include <vector>
+
 #include "args.h"
 #include "hexmag/io.h"
 #include "hexmag/magnify.h"
@@ -17,6 +20,11 @@ SegmentParams read_segment_options(const Args& args);
 /// --band --tet-volume --tet-quality
 void declare_magnify_options(Args& args);
 void read_magnify_options(const Args& args, MagnifyParams& mp, VolumeParams& vp);
+
+/// Steps 1 and 2 of the pipeline: read and check the surface, segment it, select the ROIs
+/// (--roi, --scale); a record per step is appended to stages.  Errors name the input.
+Status read_and_segment(const std::string& input, const Args& args, const SegmentParams& sp, const char* command,
+                        TriMesh& surf, Segmentation& seg, std::vector<StageStats>& stages);
 
 /// One line per ROI: id, factors asked and used, volumes before and after.
 std::string format_roi_table(const VolumeMagnification& vm);

@@ -1,7 +1,10 @@
 #include "hexmag/aabb.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 namespace hexmag {
 
@@ -131,6 +134,58 @@ double TriangleTree::squared_distance(const Eigen::Vector3d& p, Eigen::Vector3d*
   }
   if (closest) *closest = best_point;
   if (face) *face = best_face;
+  return best;
+}
+
+double TriangleTree::ray_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, int* face) const {
+  double best = -1;
+  if (tree_.nodes.empty()) return best;
+  double limit = t_max;
+  std::vector<int> stack{0};
+  while (!stack.empty()) {
+    const BoxTree::Node& n = tree_.nodes[stack.back()];
+    stack.pop_back();
+    // slab test against [0, limit]
+    double t0 = 0, t1 = limit;
+    bool miss = false;
+    for (int a = 0; a < 3 && !miss; ++a) {
+      if (std::abs(d[a]) < 1e-300) {
+        miss = o[a] < n.lo[a] || o[a] > n.hi[a];
+        continue;
+      }
+      double ta = (n.lo[a] - o[a]) / d[a], tb = (n.hi[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      miss = t0 > t1;
+    }
+    if (miss) continue;
+    if (n.left >= 0) {
+      stack.push_back(n.left);
+      stack.push_back(n.right);
+      continue;
+    }
+    for (int i = n.begin; i < n.end; ++i) {
+      const int f = tree_.order[i];
+      const Eigen::Vector3d a = V_.row(F_(f, 0)).transpose(), e1 = V_.row(F_(f, 1)).transpose() - a,
+                            e2 = V_.row(F_(f, 2)).transpose() - a;
+      const Eigen::Vector3d pv = d.cross(e2);
+      const double det = e1.dot(pv);
+      if (std::abs(det) < 1e-300) continue;
+      const Eigen::Vector3d tv = o - a;
+      const double u = tv.dot(pv) / det;
+      if (u < 0 || u > 1) continue;
+      const Eigen::Vector3d qv = tv.cross(e1);
+      const double v = d.dot(qv) / det;
+      if (v < 0 || u + v > 1) continue;
+      const double t = e2.dot(qv) / det;
+      if (t > 0 && t <= limit) {
+        limit = t;
+        best = t;
+        if (face) *face = f;
+      }
+    }
+  }
   return best;
 }
 

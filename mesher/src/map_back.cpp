@@ -30,38 +30,46 @@ Eigen::Vector4d TetLocator::barycentric(int t, const Eigen::Vector3d& p) const {
   return Eigen::Vector4d(1 - x.sum(), x[0], x[1], x[2]);
 }
 
+double TetLocator::search(const Eigen::Vector3d& p, double r, int& tet, Eigen::Vector4d& bary, double best) const {
+  std::vector<int> stack{0};
+  while (!stack.empty()) {
+    const BoxTree::Node& n = tree_.nodes[stack.back()];
+    stack.pop_back();
+    if (((p - n.hi).array() > r).any() || ((n.lo - p).array() > r).any()) continue;
+    if (n.left >= 0) {
+      stack.push_back(n.left);
+      stack.push_back(n.right);
+      continue;
+    }
+    for (int i = n.begin; i < n.end; ++i) {
+      const int t = tree_.order[i];
+      if (((p - hi_[t]).array() > r).any() || ((lo_[t] - p).array() > r).any()) continue;
+      const Eigen::Vector4d b = barycentric(t, p);
+      if (b.minCoeff() > best) {
+        best = b.minCoeff();
+        tet = t;
+        bary = b;
+        if (best >= 0) return best;  // inside: no tet can do better than hold p
+      }
+    }
+  }
+  return best;
+}
+
+bool TetLocator::contains(const Eigen::Vector3d& p) const {
+  if (tree_.nodes.empty()) return false;
+  int t = -1;
+  Eigen::Vector4d b;
+  return search(p, 1e-12 * diag_, t, b, -std::numeric_limits<double>::infinity()) >= -1e-9;
+}
+
 bool TetLocator::locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const {
   tet = -1;
   if (tree_.nodes.empty()) return false;
-  // tets whose box lies within r of p, best smallest coordinate first
-  auto search = [&](double r, double& best) {
-    std::vector<int> stack{0};
-    while (!stack.empty()) {
-      const BoxTree::Node& n = tree_.nodes[stack.back()];
-      stack.pop_back();
-      if (((p - n.hi).array() > r).any() || ((n.lo - p).array() > r).any()) continue;
-      if (n.left >= 0) {
-        stack.push_back(n.left);
-        stack.push_back(n.right);
-        continue;
-      }
-      for (int i = n.begin; i < n.end; ++i) {
-        const int t = tree_.order[i];
-        if (((p - hi_[t]).array() > r).any() || ((lo_[t] - p).array() > r).any()) continue;
-        const Eigen::Vector4d b = barycentric(t, p);
-        if (b.minCoeff() > best) {
-          best = b.minCoeff();
-          tet = t;
-          bary = b;
-        }
-      }
-    }
-  };
-  double best = -std::numeric_limits<double>::infinity();
-  search(1e-12 * diag_, best);
+  double best = search(p, 1e-12 * diag_, tet, bary, -std::numeric_limits<double>::infinity());
   if (best >= -1e-9) return true;
   for (double r = 1e-3 * diag_; r < 4 * diag_; r *= 4) {
-    search(r, best);
+    best = search(p, r, tet, bary, best);
     if (tet >= 0) break;
   }
   if (tet < 0) return false;

@@ -37,7 +37,7 @@ int find_root(std::vector<int>& p, int x) {
 
 // Volume of a trilinear hexahedron: det J integrated with the 2x2x2 Gauss rule (exact, since
 // det J has degree 2 in each reference coordinate).
-double hex_volume(const Corners& X) {
+double trilinear_volume(const Corners& X) {
   static const double g = 1.0 / std::sqrt(3.0);
   static const int sx[8] = {-1, 1, 1, -1, -1, 1, 1, -1}, sy[8] = {-1, -1, 1, 1, -1, -1, 1, 1},
                    sz[8] = {-1, -1, -1, -1, 1, 1, 1, 1};
@@ -232,7 +232,7 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     const int b = std::clamp(static_cast<int>(std::floor((sj[h] + 1.0) / 2.0 * bins)), 0, bins - 1);
     ++r.sj_histogram[b];
   }
-  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h) r.volume += hex_volume(corners(mesh, h));
+  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h) r.volume += trilinear_volume(corners(mesh, h));
 
   const HexTopology t = hex_topology(mesh);
   r.nonmanifold_faces = static_cast<long long>(t.nonmanifold_faces.size());
@@ -311,5 +311,7 @@ std::string format_quality_table(const QualityReport& r) {
              ", ref->mesh " + num(r.hausdorff_ref_to_mesh, "%.3f") + ")");
   return out;
 }
+
+double hex_volume(const Eigen::Matrix<double, 8, 3>& X) { return trilinear_volume(X); }
 
 }  // namespace hexmag

@@ -97,9 +97,13 @@ struct Energy {
 };
 
 // L-BFGS over the free vertices (two-loop recursion, backtracking Armijo line search).
-long long lbfgs(const Energy& energy, const std::vector<char>& locked, int max_iter, int memory,
-                Eigen::MatrixX3d& V) {
+long long lbfgs(const Energy& energy, const std::vector<char>& locked, const Eigen::MatrixX3d* slide, int max_iter,
+                int memory, Eigen::MatrixX3d& V) {
+  // the gradient restricted to the free directions: locked rows vanish, sliding rows lose their
+  // normal component, so every L-BFGS direction (a combination of such gradients) keeps to them
   auto mask = [&](Eigen::MatrixX3d& g) {
+    if (slide)
+      for (Eigen::Index i = 0; i < g.rows(); ++i) g.row(i) -= g.row(i).dot(slide->row(i)) * slide->row(i);
     if (locked.empty()) return;
     for (Eigen::Index i = 0; i < g.rows(); ++i)
       if (locked[i]) g.row(i).setZero();
@@ -169,7 +173,7 @@ Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d
 }
 
 UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& o,
-                        Eigen::MatrixX3d& V) {
+                        Eigen::MatrixX3d& V, const Eigen::MatrixX3d* slide) {
   UntangleReport r;
   const Eigen::Index nc = cm.corners.rows();
   std::vector<char> active(nc, 1);
@@ -197,7 +201,7 @@ UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, c
   for (r.outer = 0; r.outer < o.max_outer && stalled < o.max_stalled;) {
     ++r.outer;
     const Energy energy{cm, active, o.theta, eps};
-    r.inner += lbfgs(energy, locked, o.max_inner, o.memory, V);
+    r.inner += lbfgs(energy, locked, slide, o.max_inner, o.memory, V);
     const double e = energy(V, nullptr);
     long long inv = 0;
     md = min_det(&inv);

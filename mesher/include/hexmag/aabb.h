@@ -41,6 +41,10 @@ class TriangleTree {
   double squared_distance(const Eigen::Vector3d& p, Eigen::Vector3d* closest = nullptr,
                           int* face = nullptr) const;
 
+  /// First triangle hit by the ray o + t d, 0 < t <= t_max (Moller & Trumbore 1997).
+  /// @return the hit's t, or a negative value if the ray hits nothing
+  double ray_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, int* face = nullptr) const;
+
  private:
   Eigen::MatrixX3d V_;
   Eigen::MatrixX3i F_;

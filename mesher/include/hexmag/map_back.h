@@ -22,9 +22,13 @@ class TetLocator {
   /// tets near it) and its coordinates clamped to that tet.
   /// @return false if p lies outside the mesh (the clamped answer is still given)
   bool locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const;
+  /// Whether p lies in a tet (coordinates >= -1e-9); no search for the nearest tet.
+  bool contains(const Eigen::Vector3d& p) const;
 
  private:
   Eigen::Vector4d barycentric(int t, const Eigen::Vector3d& p) const;
+  /// Best tet (largest smallest coordinate) among those whose box lies within r of p.
+  double search(const Eigen::Vector3d& p, double r, int& tet, Eigen::Vector4d& bary, double best) const;
   const TetMesh& mesh_;
   std::vector<Eigen::Vector3d> lo_, hi_;
   BoxTree tree_;

@@ -17,6 +17,10 @@ namespace hexmag {
 /// @param[in] X  8 x 3 corner positions in VTK order
 double hex_scaled_jacobian(const Eigen::Matrix<double, 8, 3>& X);
 
+/// Volume of a trilinear hexahedron (det J by the 2x2x2 Gauss rule, exact).
+/// @param[in] X  8 x 3 corner positions in VTK order
+double hex_volume(const Eigen::Matrix<double, 8, 3>& X);
+
 /// Per-element scaled Jacobian.  @return #H values
 Eigen::VectorXd scaled_jacobian(const HexMesh& mesh);
 

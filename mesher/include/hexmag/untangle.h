@@ -59,7 +59,9 @@ struct UntangleReport {
 /// Minimize the energy over the positions of the vertices not locked.
 /// @param[in]     locked  #V flags (1: the vertex does not move); empty: none locked
 /// @param[in,out] V       #V x 3 positions
+/// @param[in]     slide   nullptr, or #V x 3: a unit normal for each vertex that may only move in
+///                        the plane orthogonal to it (its tangent plane), zero rows for the others
 UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& options,
-                        Eigen::MatrixX3d& V);
+                        Eigen::MatrixX3d& V, const Eigen::MatrixX3d* slide = nullptr);
 
 }  // namespace hexmag

@@ -1,0 +1,234 @@
+// hexmag mesh INPUT -o OUT: the whole adaptive mesher (paper sections 3.1-3.5).
+#include <cstdio>
+#include <iostream>
+
+#include "args.h"
+#include "commands.h"
+#include "hexmag/extract_grid.h"
+#include "hexmag/io.h"
+#include "hexmag/magnify.h"
+#include "hexmag/map_back.h"
+#include "hexmag/optimize.h"
+#include "hexmag/quality.h"
+#include "hexmag/surface_check.h"
+#include "pipeline_options.h"
+#include "report.h"
+
+namespace hexmag::cli {
+
+namespace {
+
+std::string stem_of(const std::string& path) { return path.substr(0, path.size() - file_extension(path).size()); }
+
+// Hexes per unit volume inside each box and far (> 0.1 diagonal) from every box.
+struct Density {
+  std::vector<double> in_box;  // per box
+  double far = 0;
+};
+
+Density hex_density(const HexMesh& m, const std::vector<RoiBox>& boxes) {
+  Density d;
+  d.in_box.assign(boxes.size(), 0);
+  std::vector<double> n(boxes.size(), 0), v(boxes.size(), 0);
+  double nf = 0, vf = 0;
+  const double diag = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
+  for (Eigen::Index e = 0; e < m.H.rows(); ++e) {
+    Eigen::Matrix<double, 8, 3> X;
+    for (int k = 0; k < 8; ++k) X.row(k) = m.V.row(m.H(e, k));
+    const Eigen::Vector3d c = X.colwise().mean().transpose();
+    const double vol = hex_volume(X);
+    bool far = true;
+    for (size_t b = 0; b < boxes.size(); ++b) {
+      const double dist = box_distance(boxes[b], c);
+      if (dist == 0) {
+        n[b] += 1;
+        v[b] += vol;
+      }
+      if (dist < 0.1 * diag) far = false;
+    }
+    if (far) {
+      nf += 1;
+      vf += vol;
+    }
+  }
+  for (size_t b = 0; b < boxes.size(); ++b) d.in_box[b] = v[b] > 0 ? n[b] / v[b] : 0;
+  d.far = vf > 0 ? nf / vf : 0;
+  return d;
+}
+
+}  // namespace
+
+int cmd_mesh(int argc, char** argv) {
+  Args args("hexmag mesh INPUT -o OUT [options]",
+            "Adaptive all-hex mesh of a closed triangle surface by magnification of its regions of\n"
+            "interest (Xu et al. 2017): segment the surface, magnify the thin segments, build a\n"
+            "uniform grid-based hex mesh (core plus one padding layer) in the magnified volume, map\n"
+            "it back through the tet mesh, so that the ROIs hold smaller hexes, then untangle and\n"
+            "optimize it with its surface vertices sliding on the input.  --roi none gives the\n"
+            "uniform mesh by the same pipeline.");
+  args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
+      .option("output", "FILE", "hex mesh (.vtu with scaled Jacobian and ROI per cell, .vtk, .mesh, .msh)", "mesh.vtu")
+      .option("target-hex", "N", "number of hexes aimed at", "10000")
+      .option("extractor", "NAME", "uniform hex mesher of the magnified volume (grid)", "grid")
+      .option("report", "FILE", "JSON report (default: OUT with .report.json)")
+      .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3");
+  declare_segment_options(args);
+  declare_magnify_options(args);
+  if (!args.parse(argc, argv, 2)) return 0;
+  const SegmentParams sp = read_segment_options(args);
+  MagnifyParams mp;
+  VolumeParams vp;
+  read_magnify_options(args, mp, vp);
+  OptimizeParams op;
+  op.slide_rounds = static_cast<int>(args.integer("slide-rounds", 0, 100));
+  GridParams gp;
+  gp.target_hexes = args.integer("target-hex", 100, 5000000);
+  if (args.str("extractor") != "grid") throw UsageError("--extractor: only 'grid' is available");
+  const std::string input = args.pos("INPUT"), output = args.str("output");
+  const std::string ext = file_extension(output);
+  if (ext != ".vtu" && ext != ".vtk" && ext != ".mesh" && ext != ".msh")
+    throw UsageError(output + ": hex meshes are written as .vtu, .vtk, .mesh or .msh");
+  const std::string stem = stem_of(output);
+  const std::string report_path = args.has("report") ? args.str("report") : stem + ".report.json";
+  auto fail = [&](const Status& s) {
+    std::cerr << "hexmag mesh: " << input << ": " << s.message() << "\n";
+    return 1;
+  };
+  auto progress = [](const char* what) { std::fprintf(stderr, "hexmag mesh: %s...\n", what); };
+  std::vector<StageStats> stages;
+  // 1-2. read, check, segment, ROIs
+  TriMesh surf;
+  Segmentation seg;
+  Status s = read_and_segment(input, args, sp, "mesh", surf, seg, stages);
+  if (!s) {
+    std::cerr << "hexmag mesh: " << s.message() << "\n";
+    return 1;
+  }
+  // boxes of the automatic ROIs, where the adaptivity is measured (also with --roi none)
+  std::vector<RoiBox> measure_boxes;
+  {
+    Segmentation autoseg = seg;
+    if (!(s = select_rois("auto", {}, sp, autoseg))) return fail(s);
+    const Segmentation& from = args.str("roi") == "none" && args.all("scale").empty() ? autoseg : seg;
+    for (const auto& g : from.segments) {
+      if (!g.roi) continue;
+      RoiBox b;
+      if (roi_box(from, g.id, b)) measure_boxes.push_back(b);
+    }
+  }
+  // 3. magnification and the tet map
+  progress("magnifying");
+  VolumeMagnification vm;
+  if (!(s = magnify_volume(seg, mp, vp, vm, &stages))) return fail(s);
+  // 4. uniform hex mesh of the magnified volume
+  progress("extracting the hex mesh");
+  StageStats ex_stats("extract " + args.str("extractor"));
+  const TriMesh deformed_surface{vm.deformed.V.topRows(vm.surface_vertices), seg.surface.F};
+  GridHexMesh gm;
+  if (!(s = extract_grid(vm.deformed, deformed_surface, gp, gm, &ex_stats))) return fail(s);
+  stages.push_back(ex_stats);
+  {
+    StageStats o1("optimize magnified");
+    OptimizeReport r1;
+    (void)optimize_hex(deformed_surface, gm.on_surface, op, gm.mesh, &r1, &o1);
+    stages.push_back(o1);
+  }
+  if (!(s = write_hex_mesh(stem + ".magnified.vtu", gm.mesh))) return fail(s);
+  // 5. back to the original space
+  progress("mapping back");
+  StageStats mb_stats("map back");
+  double t0 = now_seconds();
+  HexMesh mesh = gm.mesh;
+  MapBackReport mbr;
+  if (!(s = map_back(vm.deformed, vm.original, gm.mesh.V, mesh.V, &mbr))) return fail(s);
+  mb_stats.seconds = seconds_since(t0);
+  mb_stats.add("points", static_cast<double>(mbr.points));
+  mb_stats.add("outside", static_cast<double>(mbr.outside));
+  const Eigen::VectorXd sj_mapped = scaled_jacobian(mesh);
+  mb_stats.add("inverted", static_cast<double>((sj_mapped.array() <= 0).count()));
+  mb_stats.add("min_sj", sj_mapped.minCoeff());
+  stages.push_back(mb_stats);
+  // 6. optimization in the original space, the surface vertices sliding on the working surface
+  //    (the input's remeshed copy: projecting onto bunny00's 75k raw triangles folded hexes)
+  progress("optimizing");
+  StageStats opt_stats("optimize");
+  OptimizeReport opr;
+  const Status opt = optimize_hex(seg.surface, gm.on_surface, op, mesh, &opr, &opt_stats);
+  stages.push_back(opt_stats);
+  // 7. measure
+  progress("measuring");
+  StageStats q_stats("quality");
+  t0 = now_seconds();
+  QualityReport q;
+  if (!(s = quality_report(mesh, &surf, QualityParams{}, q))) return fail(s);
+  q_stats.seconds = seconds_since(t0);
+  q_stats.add("min_sj", q.min_scaled_jacobian);
+  q_stats.add("avg_sj", q.avg_scaled_jacobian);
+  q_stats.add("hausdorff_permille", q.hausdorff_permille);
+  if (q.hausdorff_permille > 10)
+    q_stats.warn("the hex boundary is " + std::to_string(q.hausdorff_permille) +
+                 " per mille of the diagonal from the input: parts thinner than the elements are missing or cut");
+  const Density dens = hex_density(mesh, measure_boxes);
+  stages.push_back(q_stats);
+
+  std::printf("%s: %lld hexes, %lld vertices, min/avg scaled Jacobian %.3f / %.3f, %lld inverted\n", input.c_str(), q.hex_count,
+              q.vertex_count, q.min_scaled_jacobian, q.avg_scaled_jacobian, q.inverted_count);
+  std::printf("  singular edges %lld (interior %lld, boundary %lld), base-complex components %lld, Hausdorff %.3f per mille\n",
+              q.singular_edges_interior + q.singular_edges_boundary, q.singular_edges_interior, q.singular_edges_boundary,
+              q.base_complex_components, q.hausdorff_permille);
+  if (!vm.rois.empty()) std::printf("%s", format_roi_table(vm).c_str());
+  for (size_t b = 0; b < measure_boxes.size(); ++b)
+    std::printf("  adaptivity: box %zu holds %.3g hexes per unit volume, %.3g x the density far from every box\n", b,
+                dens.in_box[b], dens.far > 0 ? dens.in_box[b] / dens.far : 0.0);
+  std::printf("%s", format_stage_table(stages).c_str());
+  // 8. outputs
+  MeshData data;
+  {
+    DataArray sjd{"scaled_jacobian", 1, {}, false}, roi{"roi", 1, {}, true};
+    const Eigen::VectorXd sj = scaled_jacobian(mesh);
+    sjd.values.assign(sj.data(), sj.data() + sj.size());
+    roi.values.assign(mesh.H.rows(), -1);
+    for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 8; ++k) c += mesh.V.row(mesh.H(e, k)).transpose() / 8;
+      for (const auto& r : vm.rois)
+        if (box_distance(r.box, c) == 0) roi.values[e] = r.id;
+    }
+    DataArray layer{"padding", 1, std::vector<double>(mesh.H.rows(), 0.0), true};
+    for (Eigen::Index e = gm.core_hexes; e < mesh.H.rows(); ++e) layer.values[e] = 1;
+    data.cell_data = {sjd, roi, layer};
+  }
+  if (!(s = write_hex_mesh(output, mesh, &data))) return fail(s);
+  const MeshData tdata = tet_map_data(vm);
+  if (!(s = write_tet_mesh(stem + ".deformed.vtk", vm.deformed, &tdata))) return fail(s);
+  if (!(s = write_tet_mesh(stem + ".original.vtk", vm.original, &tdata))) return fail(s);
+  {
+    const Eigen::MatrixX3i colors = segment_colors(seg);
+    if (!(s = write_surface(stem + ".deformed.ply", deformed_surface, &colors))) return fail(s);
+  }
+  nlohmann::json dj = nlohmann::json::array();
+  for (size_t b = 0; b < measure_boxes.size(); ++b)
+    dj.push_back({{"density", dens.in_box[b]}, {"ratio_to_far", dens.far > 0 ? dens.in_box[b] / dens.far : 0.0}});
+  nlohmann::json j{{"input", input},
+                   {"output", output},
+                   {"extractor", args.str("extractor")},
+                   {"segments", seg.segments.size()},
+                   {"quality", to_json(q)},
+                   {"rois", rois_json(vm)},
+                   {"adaptivity", {{"far_density", dens.far}, {"boxes", dj}}},
+                   {"tets", vm.original.T.rows()},
+                   {"inverted_tets", vm.inverted_tets},
+                   {"self_intersections", vm.self_intersections},
+                   {"h_magnified", gm.h},
+                   {"core_hexes", gm.core_hexes},
+                   {"padding_hexes", gm.padding_hexes},
+                   {"success", opt.ok() && q.inverted_count == 0},
+                   {"stages", to_json(stages)}};
+  if (!(s = write_json(report_path, j))) return fail(s);
+  // A mesh with an inverted element is never a success.
+  if (!opt) return fail(opt);
+  if (q.inverted_count > 0) return fail(Status::error(std::to_string(q.inverted_count) + " hexes are inverted"));
+  return 0;
+}
+
+}  // namespace hexmag::cli

@@ -1,0 +1,37 @@
+#pragma once
+/// @file extract_grid.h
+/// Uniform hex mesh inside a tet volume, grid-based (paper section 3.3 names grid-based and
+/// polycube methods): a regular grid of spacing h along the volume's principal axes; the cells
+/// well inside form the core, which is made manifold; one padding layer joins the core's boundary
+/// quads to their projections on the surface, so no hex has two faces on the surface across a
+/// feature (the padding of octree and polycube meshers; Marechal 2009, Gregson et al. 2011).
+#include "hexmag/status.h"
+#include "hexmag/types.h"
+
+namespace hexmag {
+
+struct GridParams {
+  double h = 0;               ///< element size (0: from target_hexes)
+  long long target_hexes = 10000;  ///< element count aimed at when h = 0 (core and padding)
+  /// A cell joins the core when all its corners lie inside, at least this many h from the surface:
+  /// the padding layer is then between core_offset and about 1 + core_offset elements thick.
+  double core_offset = 0.35;
+  int max_repair_rounds = 20;  ///< rounds of non-manifold repair
+};
+
+struct GridHexMesh {
+  HexMesh mesh;                ///< core hexes first, then the padding layer
+  long long core_hexes = 0, padding_hexes = 0;
+  std::vector<char> on_surface;  ///< #V: the vertex was projected onto the surface
+  double h = 0;
+  long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
+};
+
+/// Hex mesh of the volume of `tets`, whose boundary is `surface` (vertices and triangles).
+/// @param[in] tets     #TV x 3, #T x 4 (the deformed volume)
+/// @param[in] surface  its boundary triangles, outward
+/// @return error if the core is empty (h too large for the volume) or cannot be made manifold
+Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParams& params, GridHexMesh& out,
+                    StageStats* stats = nullptr);
+
+}  // namespace hexmag

@@ -1,0 +1,42 @@
+#pragma once
+/// @file optimize.h
+/// Untangling and quality optimization of a hex mesh in the original space (paper section 3.5),
+/// with the surface vertices sliding on the input surface.  The optimizer is the corner-Jacobian
+/// energy of untangle.h (Garanzha et al. 2021) minimized by L-BFGS, not Laplacian smoothing.
+#include <vector>
+
+#include "hexmag/status.h"
+#include "hexmag/types.h"
+#include "hexmag/untangle.h"
+
+namespace hexmag {
+
+struct OptimizeParams {
+  /// Rounds of sliding: all vertices move, the surface ones in the tangent plane at their
+  /// closest surface point; then those are projected back onto the surface.
+  int slide_rounds = 3;
+  UntangleOptions untangle = [] {
+    UntangleOptions o;
+    o.stop_when_untangled = false;  // go on improving the shapes
+    o.max_outer = 8;
+    o.max_inner = 100;
+    return o;
+  }();
+};
+
+struct OptimizeReport {
+  long long inverted_before = 0, inverted_after = 0;  ///< elements with scaled Jacobian <= 0
+  double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
+  int slide_rounds = 0;  ///< sliding rounds kept
+  bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
+};
+
+/// Optimize the vertex positions of a hex mesh.
+/// @param[in]     surface     the surface the on_surface vertices stay on
+/// @param[in]     on_surface  #V flags
+/// @param[in,out] mesh        #V x 3 positions are changed, #H x 8 kept
+/// @return error if an element stays inverted
+Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const OptimizeParams& params,
+                    HexMesh& mesh, OptimizeReport* report = nullptr, StageStats* stats = nullptr);
+
+}  // namespace hexmag

@@ -1,0 +1,246 @@
+#include "hexmag/extract_grid.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "hexmag/aabb.h"
+#include "hexmag/hex_topology.h"
+#include "hexmag/map_back.h"
+#include "hexmag/quality.h"
+#include "hexmag/tetrahedralize.h"
+
+namespace hexmag {
+namespace {
+
+// Cell (i, j, k) of an n[0] x n[1] x n[2] grid; vertex (i, j, k) of the (n + 1) lattice.
+struct Grid {
+  Eigen::Vector3d origin;
+  Eigen::Matrix3d axes;  // columns
+  double h = 0;
+  std::array<int, 3> n{};
+  long long cell(int i, int j, int k) const { return i + static_cast<long long>(n[0]) * (j + static_cast<long long>(n[1]) * k); }
+  long long vertex(int i, int j, int k) const {
+    return i + static_cast<long long>(n[0] + 1) * (j + static_cast<long long>(n[1] + 1) * k);
+  }
+  Eigen::Vector3d point(int i, int j, int k) const { return origin + axes * (h * Eigen::Vector3d(i, j, k)); }
+  long long cells() const { return static_cast<long long>(n[0]) * n[1] * n[2]; }
+};
+
+// VTK corner c of cell (i, j, k) as lattice offsets.
+constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+
+// Is the set of present cells around a lattice vertex (2x2x2 block, bit b = cell (b&1, b>>1&1,
+// b>>2&1)) a manifold configuration: present and absent cells each face-connected (or empty)?
+bool manifold_vertex_block(int mask) {
+  auto connected = [](int set) {
+    if (set == 0) return true;
+    int seen = set & -set, grow = seen;
+    while (grow) {
+      int next = 0;
+      for (int b = 0; b < 8; ++b)
+        if (grow >> b & 1)
+          for (int axis = 0; axis < 3; ++axis) {
+            const int nb = b ^ (1 << axis);
+            if ((set >> nb & 1) && !(seen >> nb & 1)) next |= 1 << nb;
+          }
+      seen |= next;
+      grow = next;
+    }
+    return seen == set;
+  };
+  return connected(mask) && connected(~mask & 0xff);
+}
+
+}  // namespace
+
+Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
+                    StageStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  out = GridHexMesh{};
+  if (tets.T.rows() == 0 || surface.F.rows() == 0) return Status::error("grid extraction: empty volume");
+  // principal axes of the volume (tet centroids weighted by volume)
+  const Eigen::VectorXd vol = tet_volumes(tets);
+  const double total = vol.sum();
+  if (!(total > 0)) return Status::error("grid extraction: the volume is not positive");
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> cent(tets.T.rows());
+  for (Eigen::Index t = 0; t < tets.T.rows(); ++t) {
+    cent[t] = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) cent[t] += tets.V.row(tets.T(t, k)).transpose() / 4;
+    c += vol[t] * cent[t];
+  }
+  c /= total;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (Eigen::Index t = 0; t < tets.T.rows(); ++t) cov += vol[t] * (cent[t] - c) * (cent[t] - c).transpose();
+  Eigen::Matrix3d R = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().rowwise().reverse();
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  Grid g;
+  g.axes = R;
+  // element size: the core plus padding holds about target_hexes elements of volume h^3
+  g.h = p.h > 0 ? p.h : std::cbrt(total / static_cast<double>(std::max<long long>(p.target_hexes, 1)));
+  const Eigen::MatrixX3d local = (tets.V.rowwise() - c.transpose()) * R;
+  const Eigen::Vector3d lo = local.colwise().minCoeff().transpose(), hi = local.colwise().maxCoeff().transpose();
+  for (int a = 0; a < 3; ++a) {
+    g.n[a] = static_cast<int>(std::ceil((hi[a] - lo[a]) / g.h)) + 2;
+    if (g.n[a] > 4000) return Status::error("grid extraction: element size too small for the volume");
+  }
+  const Eigen::Vector3d centre_local = 0.5 * (lo + hi) - 0.5 * g.h * Eigen::Vector3d(g.n[0], g.n[1], g.n[2]);
+  g.origin = c + R * centre_local;
+  if (g.cells() > 50'000'000) return Status::error("grid extraction: more than 5e7 grid cells");
+  // signed distance at each lattice vertex: + inside, in units of h
+  const TetLocator locator(tets);
+  const TriangleTree tree(surface.V, surface.F);
+  const long long nlat = static_cast<long long>(g.n[0] + 1) * (g.n[1] + 1) * (g.n[2] + 1);
+  std::vector<float> sd(nlat);
+  for (int k = 0; k <= g.n[2]; ++k)
+    for (int j = 0; j <= g.n[1]; ++j)
+      for (int i = 0; i <= g.n[0]; ++i) {
+        const Eigen::Vector3d x = g.point(i, j, k);
+        const bool inside = locator.contains(x);
+        const double d = std::sqrt(tree.squared_distance(x)) / g.h;
+        sd[g.vertex(i, j, k)] = static_cast<float>(inside ? d : -d);
+      }
+  // the core: cells whose corners are all at least core_offset inside
+  std::vector<char> core(g.cells(), 0);
+  auto cell_depth = [&](int i, int j, int k) {
+    float m = 1e30f;
+    for (const auto& o : kCorner) m = std::min(m, sd[g.vertex(i + o[0], j + o[1], k + o[2])]);
+    return m;
+  };
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) core[g.cell(i, j, k)] = cell_depth(i, j, k) >= p.core_offset;
+  // manifold repair: at every lattice vertex whose 2x2x2 block is non-manifold, add the missing
+  // cell of that block lying deepest inside; repeat until no vertex needs it
+  for (int round = 0;; ++round) {
+    long long changed = 0;
+    for (int k = 1; k < g.n[2]; ++k)
+      for (int j = 1; j < g.n[1]; ++j)
+        for (int i = 1; i < g.n[0]; ++i) {
+          int mask = 0;
+          for (int b = 0; b < 8; ++b)
+            if (core[g.cell(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1))]) mask |= 1 << b;
+          if (manifold_vertex_block(mask)) continue;
+          int best = -1;
+          float depth = -1e30f;
+          for (int b = 0; b < 8; ++b) {
+            if (mask >> b & 1) continue;
+            const float d = cell_depth(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1));
+            if (d > depth) {
+              depth = d;
+              best = b;
+            }
+          }
+          core[g.cell(i - 1 + (best & 1), j - 1 + (best >> 1 & 1), k - 1 + (best >> 2 & 1))] = 1;
+          ++changed;
+        }
+    out.repaired_cells += changed;
+    if (changed == 0) break;
+    if (round + 1 >= p.max_repair_rounds)
+      return Status::error("grid extraction: the core could not be made manifold in " + std::to_string(p.max_repair_rounds) + " rounds");
+  }
+  // core hexes on the lattice vertices they use
+  std::unordered_map<long long, int> vid;
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<std::array<int, 8>> hexes;
+  auto lattice = [&](int i, int j, int k) {
+    const long long key = g.vertex(i, j, k);
+    auto [it, fresh] = vid.emplace(key, static_cast<int>(pts.size()));
+    if (fresh) pts.push_back(g.point(i, j, k));
+    return it->second;
+  };
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        if (!core[g.cell(i, j, k)]) continue;
+        std::array<int, 8> h;
+        for (int c8 = 0; c8 < 8; ++c8) h[c8] = lattice(i + kCorner[c8][0], j + kCorner[c8][1], k + kCorner[c8][2]);
+        hexes.push_back(h);
+      }
+  if (hexes.empty()) return Status::error("grid extraction: no grid cell lies inside the volume (element size too large)");
+  out.core_hexes = static_cast<long long>(hexes.size());
+  // padding: each boundary quad of the core and its projection on the surface make one hex
+  HexMesh core_mesh;
+  core_mesh.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t i = 0; i < pts.size(); ++i) core_mesh.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  core_mesh.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
+  for (size_t e = 0; e < hexes.size(); ++e)
+    for (int k = 0; k < 8; ++k) core_mesh.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
+  const HexTopology topo = hex_topology(core_mesh);
+  // Outer vertex of each core boundary vertex: where the ray along the core surface's normal
+  // there (mean of its boundary quads' normals, smoothed once over the boundary) meets the
+  // surface.  Closest points instead piled several core vertices onto one surface point in thin
+  // and curved parts (276 of 10,752 hexes inverted on bunny00).
+  std::map<int, Eigen::Vector3d> normal;
+  std::map<int, std::vector<int>> ring;
+  for (size_t q = 0; q < topo.faces.size(); ++q) {
+    if (topo.face_hex[q][1] >= 0) continue;
+    const auto& f = topo.faces[q];
+    const Eigen::Vector3d nq = (pts[f[2]] - pts[f[0]]).cross(pts[f[3]] - pts[f[1]]);
+    for (int k = 0; k < 4; ++k) {
+      auto [it, fresh] = normal.emplace(f[k], Eigen::Vector3d::Zero());
+      it->second += nq;
+      ring[f[k]].push_back(f[(k + 1) % 4]);
+    }
+  }
+  std::map<int, Eigen::Vector3d> smooth;
+  for (const auto& [v, n] : normal) {
+    Eigen::Vector3d s = n.normalized();
+    for (int w : ring[v]) s += normal[w].normalized();
+    smooth[v] = s.normalized();
+  }
+  std::map<int, int> projected;  // core boundary vertex -> its outer vertex
+  long long by_ray = 0;
+  for (const auto& [v, n] : smooth) {
+    projected[v] = static_cast<int>(pts.size());
+    const double t = tree.ray_hit(pts[v], n, 4 * g.h);
+    Eigen::Vector3d x;
+    if (t > 0) {
+      x = pts[v] + t * n;
+      ++by_ray;
+    } else {
+      tree.squared_distance(pts[v], &x);
+    }
+    pts.push_back(x);
+  }
+  for (size_t q = 0; q < topo.faces.size(); ++q) {
+    if (topo.face_hex[q][1] >= 0) continue;
+    std::array<int, 8> h;
+    const auto& f = topo.faces[q];  // outward from the core
+    for (int k = 0; k < 4; ++k) {
+      h[k] = f[k];
+      h[k + 4] = projected[f[k]];
+    }
+    hexes.push_back(h);
+  }
+  out.padding_hexes = static_cast<long long>(hexes.size()) - out.core_hexes;
+  out.mesh.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t i = 0; i < pts.size(); ++i) out.mesh.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  out.mesh.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
+  for (size_t e = 0; e < hexes.size(); ++e)
+    for (int k = 0; k < 8; ++k) out.mesh.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
+  out.on_surface.assign(pts.size(), 0);
+  for (const auto& [core_v, proj] : projected) out.on_surface[proj] = 1;
+  out.h = g.h;
+  if (stats) {
+    const Eigen::VectorXd sj = scaled_jacobian(out.mesh);
+    stats->add("min_sj", sj.minCoeff());
+    stats->add("inverted", static_cast<double>((sj.array() <= 0).count()));
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->add("h", g.h);
+    stats->add("grid_cells", static_cast<double>(g.cells()));
+    stats->add("core_hexes", static_cast<double>(out.core_hexes));
+    stats->add("padding_hexes", static_cast<double>(out.padding_hexes));
+    stats->add("repaired_cells", static_cast<double>(out.repaired_cells));
+    stats->add("outer_by_ray", static_cast<double>(by_ray));
+  }
+  return {};
+}
+
+}  // namespace hexmag

@@ -1,0 +1,71 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hexmag/aabb.h"
+#include "hexmag/extract_grid.h"
+#include "hexmag/optimize.h"
+#include "hexmag/quality.h"
+#include "hexmag/shapes.h"
+#include "hexmag/tetrahedralize.h"
+
+using namespace hexmag;
+
+TEST(TriangleTree, RayHitsTheNearestTriangle) {
+  const TriMesh s = uv_sphere(1.0, 32);
+  const TriangleTree tree(s.V, s.F);
+  const double t = tree.ray_hit(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, 1).normalized(), 10);
+  EXPECT_NEAR(t, 1.0, 0.01);  // the tessellated unit sphere, from its centre
+  EXPECT_LT(tree.ray_hit(Eigen::Vector3d(3, 0, 0), Eigen::Vector3d(1, 0, 0), 10), 0);  // pointing away
+  EXPECT_LT(tree.ray_hit(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), 0.5), 0);  // too short
+  const double from_outside = tree.ray_hit(Eigen::Vector3d(3, 0, 0), Eigen::Vector3d(-1, 0, 0), 10);
+  EXPECT_NEAR(from_outside, 2.0, 0.01);  // the near side first
+}
+
+TEST(ExtractGrid, SphereGivesAManifoldMeshWithItsSurfaceOnTheSphere) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.target_hexes = 2000;
+  GridHexMesh g;
+  StageStats st;
+  const Status status = extract_grid(t, s, p, g, &st);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_GT(g.core_hexes, 300);
+  EXPECT_GT(g.padding_hexes, 300);
+  EXPECT_NEAR(static_cast<double>(g.mesh.H.rows()), 2000.0, 0.35 * 2000);
+  QualityReport q;
+  ASSERT_TRUE(quality_report(g.mesh, &s, QualityParams{}, q).ok());
+  EXPECT_EQ(q.nonmanifold_faces, 0);
+  EXPECT_EQ(q.singular_edges_boundary, 0);  // one padding layer: a closed quad surface
+  EXPECT_NEAR(q.volume, 4.0 / 3.0 * M_PI, 0.08 * 4.0 / 3.0 * M_PI);
+  // the outer vertices lie on the tessellated sphere
+  for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) {
+    if (g.on_surface[v]) {
+      EXPECT_NEAR(g.mesh.V.row(v).norm(), 1.0, 0.01);
+    }
+  }
+  // then the optimizer leaves no inverted element, and a usable minimum
+  HexMesh m = g.mesh;
+  OptimizeReport r;
+  const Status o = optimize_hex(s, g.on_surface, OptimizeParams{}, m, &r);
+  EXPECT_TRUE(o.ok()) << o.message();
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_GT(r.min_sj_after, 0.3);
+  EXPECT_GT(r.avg_sj_after, 0.85);
+  RecordProperty("min_sj", std::to_string(r.min_sj_after));
+  RecordProperty("avg_sj", std::to_string(r.avg_sj_after));
+}
+
+TEST(ExtractGrid, TooLargeAnElementIsAnError) {
+  const TriMesh s = uv_sphere(1.0, 16);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.h = 3.0;
+  GridHexMesh g;
+  const Status status = extract_grid(t, s, p, g);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("element size"), std::string::npos) << status.message();
+}
