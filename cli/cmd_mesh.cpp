@@ -71,6 +71,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("target-hex", "N", "number of hexes aimed at", "10000")
       .option("extractor", "NAME", "uniform hex mesher of the magnified volume (grid)", "grid")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
+      .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3");
   declare_segment_options(args);
   declare_magnify_options(args);
@@ -83,6 +84,7 @@ int cmd_mesh(int argc, char** argv) {
   op.slide_rounds = static_cast<int>(args.integer("slide-rounds", 0, 100));
   GridParams gp;
   gp.target_hexes = args.integer("target-hex", 100, 5000000);
+  gp.core_offset = args.number("core-offset", 0.0, 3.0);
   if (args.str("extractor") != "grid") throw UsageError("--extractor: only 'grid' is available");
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string ext = file_extension(output);
@@ -120,45 +122,58 @@ int cmd_mesh(int argc, char** argv) {
   progress("magnifying");
   VolumeMagnification vm;
   if (!(s = magnify_volume(seg, mp, vp, vm, &stages))) return fail(s);
-  // 4. uniform hex mesh of the magnified volume
-  progress("extracting the hex mesh");
-  StageStats ex_stats("extract " + args.str("extractor"));
+  // 4-6. uniform hex mesh of the magnified volume, optimized there, mapped back, optimized in the
+  //      original space (surface vertices sliding on the working surface: projecting onto
+  //      bunny00's 75k raw triangles folded hexes).  The core offset trades boundary fit against
+  //      padding thickness: 0.1 fitted bear best (Hausdorff 7.7 per mille at 11,696 hexes, against
+  //      42 at 0.35) but left hexes inverted where parts are thin, so without --core-offset the
+  //      thicker paddings are tried in turn until one gives a mesh with no inverted element.
   const TriMesh deformed_surface{vm.deformed.V.topRows(vm.surface_vertices), seg.surface.F};
+  std::vector<double> offsets = {0.1, 0.35, 0.6};
+  if (args.has("core-offset")) offsets = {gp.core_offset};
   GridHexMesh gm;
-  if (!(s = extract_grid(vm.deformed, deformed_surface, gp, gm, &ex_stats))) return fail(s);
-  stages.push_back(ex_stats);
-  {
+  HexMesh mesh;
+  Status opt;
+  std::vector<StageStats> attempt;
+  for (size_t a = 0; a < offsets.size(); ++a) {
+    attempt.clear();
+    gp.core_offset = offsets[a];
+    progress("extracting the hex mesh");
+    StageStats ex_stats("extract " + args.str("extractor"));
+    if (!(s = extract_grid(vm.deformed, deformed_surface, gp, gm, &ex_stats))) return fail(s);
+    ex_stats.add("core_offset", gp.core_offset);
+    attempt.push_back(ex_stats);
+    progress("optimizing in the magnified space");
     StageStats o1("optimize magnified");
-    OptimizeReport r1;
-    (void)optimize_hex(deformed_surface, gm.on_surface, op, gm.mesh, &r1, &o1);
-    stages.push_back(o1);
+    (void)optimize_hex(deformed_surface, gm.on_surface, op, gm.mesh, nullptr, &o1);
+    attempt.push_back(o1);
+    progress("mapping back");
+    StageStats mb_stats("map back");
+    const double tm = now_seconds();
+    mesh = gm.mesh;
+    MapBackReport mbr;
+    if (!(s = map_back(vm.deformed, vm.original, gm.mesh.V, mesh.V, &mbr))) return fail(s);
+    mb_stats.seconds = seconds_since(tm);
+    mb_stats.add("points", static_cast<double>(mbr.points));
+    mb_stats.add("outside", static_cast<double>(mbr.outside));
+    const Eigen::VectorXd sj_mapped = scaled_jacobian(mesh);
+    mb_stats.add("inverted", static_cast<double>((sj_mapped.array() <= 0).count()));
+    mb_stats.add("min_sj", sj_mapped.minCoeff());
+    attempt.push_back(mb_stats);
+    progress("optimizing");
+    StageStats opt_stats("optimize");
+    opt = optimize_hex(seg.surface, gm.on_surface, op, mesh, nullptr, &opt_stats);
+    if (!opt && a + 1 < offsets.size())
+      opt_stats.warn(opt.message() + " with core offset " + std::to_string(offsets[a]) + ": trying a thicker padding");
+    attempt.push_back(opt_stats);
+    stages.insert(stages.end(), attempt.begin(), attempt.end());
+    if (opt) break;
   }
   if (!(s = write_hex_mesh(stem + ".magnified.vtu", gm.mesh))) return fail(s);
-  // 5. back to the original space
-  progress("mapping back");
-  StageStats mb_stats("map back");
-  double t0 = now_seconds();
-  HexMesh mesh = gm.mesh;
-  MapBackReport mbr;
-  if (!(s = map_back(vm.deformed, vm.original, gm.mesh.V, mesh.V, &mbr))) return fail(s);
-  mb_stats.seconds = seconds_since(t0);
-  mb_stats.add("points", static_cast<double>(mbr.points));
-  mb_stats.add("outside", static_cast<double>(mbr.outside));
-  const Eigen::VectorXd sj_mapped = scaled_jacobian(mesh);
-  mb_stats.add("inverted", static_cast<double>((sj_mapped.array() <= 0).count()));
-  mb_stats.add("min_sj", sj_mapped.minCoeff());
-  stages.push_back(mb_stats);
-  // 6. optimization in the original space, the surface vertices sliding on the working surface
-  //    (the input's remeshed copy: projecting onto bunny00's 75k raw triangles folded hexes)
-  progress("optimizing");
-  StageStats opt_stats("optimize");
-  OptimizeReport opr;
-  const Status opt = optimize_hex(seg.surface, gm.on_surface, op, mesh, &opr, &opt_stats);
-  stages.push_back(opt_stats);
   // 7. measure
   progress("measuring");
   StageStats q_stats("quality");
-  t0 = now_seconds();
+  const double t0 = now_seconds();
   QualityReport q;
   if (!(s = quality_report(mesh, &surf, QualityParams{}, q))) return fail(s);
   q_stats.seconds = seconds_since(t0);

@@ -15,7 +15,7 @@ struct GridParams {
   long long target_hexes = 10000;  ///< element count aimed at when h = 0 (core and padding)
   /// A cell joins the core when all its corners lie inside, at least this many h from the surface:
   /// the padding layer is then between core_offset and about 1 + core_offset elements thick.
-  double core_offset = 0.35;
+  double core_offset = 0.1;
   int max_repair_rounds = 20;  ///< rounds of non-manifold repair
 };
 
