@@ -24,6 +24,8 @@ find_package(TetGen REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CHOLMOD REQUIRED)
+# Threads for the corner-energy evaluations of the untangler/optimizer (Debian libtbb-dev).
+find_package(TBB REQUIRED)
 find_package(GTest REQUIRED)
 
 # Data shipped with the project or unpacked by scripts/setup; tests find it here.

@@ -37,6 +37,6 @@ add_library(hexmag_mesher STATIC
   src/extract_grid.cpp
   src/optimize.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters)
+target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters TBB::tbb)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.
 set_source_files_properties(src/adapters/cgal_graphcut.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

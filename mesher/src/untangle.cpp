@@ -6,6 +6,9 @@
 #include <cmath>
 #include <deque>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "hexmag/hex_topology.h"
 
 namespace hexmag {
@@ -61,35 +64,48 @@ double chi(double d, double eps) {
 double chi_derivative(double d, double eps) { return 0.5 + 0.5 * d / std::sqrt(eps * eps + d * d); }
 
 // Energy at V; gradient (#V x 3) if asked.  Corners whose four vertices are locked are skipped.
+// The corners are evaluated in parallel (TBB), each into its own slot, and summed and scattered
+// in corner order afterwards, so the result does not depend on the thread schedule.
 struct Energy {
   const CornerMesh& cm;
   const std::vector<char>& active;  // per corner
   double theta, eps;
   double operator()(const Eigen::MatrixX3d& V, Eigen::MatrixX3d* grad) const {
+    const Eigen::Index nc = cm.corners.rows();
+    std::vector<double> ec(nc, 0.0);
+    std::vector<Eigen::Matrix3d> dEc(grad ? nc : 0);
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, nc, 2048), [&](const tbb::blocked_range<Eigen::Index>& range) {
+      for (Eigen::Index c = range.begin(); c < range.end(); ++c) {
+        if (!active[c]) continue;
+        const Eigen::Matrix3d& Wi = cm.inverse_reference[c];
+        const Eigen::Matrix3d J = edge_matrix(cm, V, c) * Wi;
+        const double det = J.determinant(), ch = chi(det, eps), fro = J.squaredNorm();
+        const double ch23 = std::cbrt(ch * ch);
+        const double f = fro / ch23, g = (det * det + 1) / ch;
+        const double w = cm.weight[c];
+        ec[c] = w * ((1 - theta) * f + theta * g);
+        if (!grad) continue;
+        Eigen::Matrix3d cof;  // d det / dJ
+        cof.col(0) = J.col(1).cross(J.col(2));
+        cof.col(1) = J.col(2).cross(J.col(0));
+        cof.col(2) = J.col(0).cross(J.col(1));
+        const double dch = chi_derivative(det, eps);
+        const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23 * ch) * dch +
+                            theta * (2 * det / ch - (det * det + 1) / (ch * ch) * dch);
+        const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23 * J + ddet * cof);
+        dEc[c] = dJ * Wi.transpose();  // J = E Wi
+      }
+    });
     double e = 0;
-    if (grad) grad->setZero(V.rows(), 3);
-    for (Eigen::Index c = 0; c < cm.corners.rows(); ++c) {
-      if (!active[c]) continue;
-      const Eigen::Matrix3d& Wi = cm.inverse_reference[c];
-      const Eigen::Matrix3d J = edge_matrix(cm, V, c) * Wi;
-      const double det = J.determinant(), ch = chi(det, eps), fro = J.squaredNorm();
-      const double ch23 = std::cbrt(ch * ch);
-      const double f = fro / ch23, g = (det * det + 1) / ch;
-      const double w = cm.weight[c];
-      e += w * ((1 - theta) * f + theta * g);
-      if (!grad) continue;
-      Eigen::Matrix3d cof;  // d det / dJ
-      cof.col(0) = J.col(1).cross(J.col(2));
-      cof.col(1) = J.col(2).cross(J.col(0));
-      cof.col(2) = J.col(0).cross(J.col(1));
-      const double dch = chi_derivative(det, eps);
-      const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23 * ch) * dch +
-                          theta * (2 * det / ch - (det * det + 1) / (ch * ch) * dch);
-      const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23 * J + ddet * cof);
-      const Eigen::Matrix3d dE = dJ * Wi.transpose();  // J = E Wi
-      for (int k = 0; k < 3; ++k) {
-        grad->row(cm.corners(c, k + 1)) += dE.col(k).transpose();
-        grad->row(cm.corners(c, 0)) -= dE.col(k).transpose();
+    for (Eigen::Index c = 0; c < nc; ++c) e += ec[c];
+    if (grad) {
+      grad->setZero(V.rows(), 3);
+      for (Eigen::Index c = 0; c < nc; ++c) {
+        if (!active[c]) continue;
+        for (int k = 0; k < 3; ++k) {
+          grad->row(cm.corners(c, k + 1)) += dEc[c].col(k).transpose();
+          grad->row(cm.corners(c, 0)) -= dEc[c].col(k).transpose();
+        }
       }
     }
     return e;
