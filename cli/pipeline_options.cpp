@@ -59,20 +59,12 @@ Status read_and_segment(const std::string& input, const Args& args, const Segmen
   return select_rois(args.str("roi"), args.all("scale"), sp, seg);
 }
 
-namespace {
-std::string factors(const std::array<double, 3>& s) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%.3gx%.3gx%.3g", s[0], s[1], s[2]);
-  return buf;
-}
-}  // namespace
-
 std::string format_roi_table(const VolumeMagnification& vm) {
   std::string out = "  ROI  factor asked    factor used     volume before  volume after  ratio\n";
   for (const auto& r : vm.rois) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "  %3d  %-14s  %-14s  %-13.5g  %-12.5g  %.3g\n", r.id, factors(r.scale_asked).c_str(),
-                  factors(r.scale_used).c_str(), r.volume_before, r.volume_after,
+    std::snprintf(buf, sizeof buf, "  %3d  %-14s  %-14s  %-13.5g  %-12.5g  %.3g\n", r.id, scale_text(r.scale_asked).c_str(),
+                  scale_text(r.scale_used).c_str(), r.volume_before, r.volume_after,
                   r.volume_before > 0 ? r.volume_after / r.volume_before : 0.0);
     out += buf;
   }
@@ -101,8 +93,7 @@ MeshData tet_map_data(const VolumeMagnification& vm) {
   DataArray roi{"roi", 1, std::vector<double>(nt, -1.0), true}, ratio{"volume_ratio", 1, {}, false};
   ratio.values.resize(nt);
   for (Eigen::Index t = 0; t < nt; ++t) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 4; ++k) c += vm.original.V.row(vm.original.T(t, k)).transpose() / 4;
+    const Eigen::Vector3d c = tet_centroid(vm.original, t);
     for (const auto& r : vm.rois)
       if (box_distance(r.box, c) == 0) roi.values[t] = r.id;
     ratio.values[t] = v1[t] / v0[t];

@@ -57,6 +57,16 @@ bool manifold_vertex_block(int mask) {
   return connected(mask) && connected(~mask & 0xff);
 }
 
+HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::array<int, 8>>& hexes) {
+  HexMesh m;
+  m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t i = 0; i < pts.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  m.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
+  for (size_t e = 0; e < hexes.size(); ++e)
+    for (int k = 0; k < 8; ++k) m.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
+  return m;
+}
+
 }  // namespace
 
 Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
@@ -71,8 +81,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> cent(tets.T.rows());
   for (Eigen::Index t = 0; t < tets.T.rows(); ++t) {
-    cent[t] = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 4; ++k) cent[t] += tets.V.row(tets.T(t, k)).transpose() / 4;
+    cent[t] = tet_centroid(tets, t);
     c += vol[t] * cent[t];
   }
   c /= total;
@@ -166,13 +175,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
   if (hexes.empty()) return Status::error("grid extraction: no grid cell lies inside the volume (element size too large)");
   out.core_hexes = static_cast<long long>(hexes.size());
   // padding: each boundary quad of the core and its projection on the surface make one hex
-  HexMesh core_mesh;
-  core_mesh.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
-  for (size_t i = 0; i < pts.size(); ++i) core_mesh.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
-  core_mesh.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
-  for (size_t e = 0; e < hexes.size(); ++e)
-    for (int k = 0; k < 8; ++k) core_mesh.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
-  const HexTopology topo = hex_topology(core_mesh);
+  const HexTopology topo = hex_topology(to_hex_mesh(pts, hexes));
   // Outer vertex of each core boundary vertex: where the ray along the core surface's normal
   // there (mean of its boundary quads' normals, smoothed once over the boundary) meets the
   // surface.  Closest points instead piled several core vertices onto one surface point in thin
@@ -220,11 +223,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     hexes.push_back(h);
   }
   out.padding_hexes = static_cast<long long>(hexes.size()) - out.core_hexes;
-  out.mesh.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
-  for (size_t i = 0; i < pts.size(); ++i) out.mesh.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
-  out.mesh.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
-  for (size_t e = 0; e < hexes.size(); ++e)
-    for (int k = 0; k < 8; ++k) out.mesh.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
+  out.mesh = to_hex_mesh(pts, hexes);
   out.on_surface.assign(pts.size(), 0);
   for (const auto& [core_v, proj] : projected) out.on_surface[proj] = 1;
   out.h = g.h;

@@ -23,12 +23,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string scale_text(const std::array<double, 3>& s) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3gx%.3gx%.3g", s[0], s[1], s[2]);
-  return buf;
-}
-
 // The ROI that moves p most, estimated as the largest displacement / distance over the surface
 // vertices each ROI moves (a harmonic displacement decays about as 1 / distance); -1 if none.
 int dominant_roi(const SurfaceMagnification& sm, const Eigen::MatrixX3d& V0, const Eigen::Vector3d& p) {
@@ -48,6 +42,12 @@ int dominant_roi(const SurfaceMagnification& sm, const Eigen::MatrixX3d& V0, con
 }
 
 }  // namespace
+
+std::string scale_text(const std::array<double, 3>& s) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.3gx%.3gx%.3g", s[0], s[1], s[2]);
+  return buf;
+}
 
 Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const VolumeParams& vp,
                       VolumeMagnification& out, std::vector<StageStats>* stages) {
@@ -128,9 +128,7 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
       std::set<int> which;
       for (Eigen::Index t = 0; t < vol.size(); ++t)
         if (vol[t] <= 0) {
-          Eigen::Vector3d c = Eigen::Vector3d::Zero();
-          for (int k = 0; k < 4; ++k) c += out.original.V.row(out.original.T(t, k)).transpose() / 4;
-          const int k = dominant_roi(sm, seg.surface.V, c);
+          const int k = dominant_roi(sm, seg.surface.V, tet_centroid(out.original, t));
           if (k >= 0) which.insert(k);
         }
       // an ROI already at factor 1 moves nothing: then the others are to blame
@@ -154,8 +152,7 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
   // 4. the report
   const Eigen::VectorXd v0 = tet_volumes(out.original), v1 = tet_volumes(out.deformed);
   for (Eigen::Index t = 0; t < v0.size(); ++t) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 4; ++k) c += out.original.V.row(out.original.T(t, k)).transpose() / 4;
+    const Eigen::Vector3d c = tet_centroid(out.original, t);
     for (auto& r : out.rois)
       if (box_distance(r.box, c) == 0) {
         r.volume_before += v0[t];

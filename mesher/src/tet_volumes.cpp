@@ -14,4 +14,10 @@ Eigen::VectorXd tet_volumes(const TetMesh& t) {
   return v;
 }
 
+Eigen::Vector3d tet_centroid(const TetMesh& t, Eigen::Index i) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) c += t.V.row(t.T(i, k)).transpose();
+  return c / 4;
+}
+
 }  // namespace hexmag

@@ -4,6 +4,7 @@
 /// to their box-guided targets, a band around them is free, the rest stays fixed, and an
 /// as-rigid-as-possible deformation (Sorkine & Alexa 2007) fills in the band smoothly.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "hexmag/roi_box.h"
@@ -90,6 +91,9 @@ struct VolumeMagnification {
 ///         self-intersection or an inverted tet
 Status magnify_volume(const Segmentation& seg, const MagnifyParams& mparams, const VolumeParams& vparams,
                       VolumeMagnification& out, std::vector<StageStats>* stages = nullptr);
+
+/// Factors as "2x2x1.5" (three significant digits each), for reports and warnings.
+std::string scale_text(const std::array<double, 3>& scale);
 
 /// Distance from p to the ROI box (0 inside).
 double box_distance(const RoiBox& box, const Eigen::Vector3d& p);

@@ -28,4 +28,7 @@ Status tetrahedralize(const TriMesh& surf, const TetParams& params, TetMesh& tet
 /// Signed volume of each tet: det[v1 - v0, v2 - v0, v3 - v0] / 6.  @return #T values
 Eigen::VectorXd tet_volumes(const TetMesh& tets);
 
+/// Centroid of tet t (mean of its four corners).
+Eigen::Vector3d tet_centroid(const TetMesh& tets, Eigen::Index t);
+
 }  // namespace hexmag
