@@ -35,13 +35,9 @@ int cmd_magnify(int argc, char** argv) {
       .option("original", "FILE", "original tet mesh (default: OUTPUT with .original before the extension)")
       .option("surface", "FILE", "deformed surface coloured by segment (.ply or .off)")
       .option("json", "FILE", "report: tets, inverted_tets, self_intersections, rois, stages");
-  declare_segment_options(args);
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  const SegmentParams sp = read_segment_options(args);
-  MagnifyParams mp;
-  VolumeParams vp;
-  read_magnify_options(args, mp, vp);
+  const MagnifyOptions opts = read_magnify_options(args);
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string original = args.has("original") ? args.str("original") : sibling(output, "original");
   for (const std::string& f : {output, original}) {
@@ -56,12 +52,12 @@ int cmd_magnify(int argc, char** argv) {
   // 1-2. read, check, segment, ROIs
   TriMesh surf;
   Segmentation seg;
-  Status s = read_and_segment(input, args, sp, "magnify", surf, seg, stages);
+  Status s = read_and_segment(input, args, opts.segment, "magnify", surf, seg, stages);
   if (!s) return fail(s);
   // 3. magnification and the tet map
   std::fprintf(stderr, "hexmag magnify: magnifying...\n");
   VolumeMagnification vm;
-  s = magnify_volume(seg, mp, vp, vm, &stages);
+  s = magnify_volume(seg, opts.surface, opts.volume, vm, &stages);
   if (!s) return fail(Status::error(input + ": " + s.message()));
   if (vm.rois.empty()) stages.back().warn("no ROI: the deformed mesh is the original one");
 

@@ -73,13 +73,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3");
-  declare_segment_options(args);
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  const SegmentParams sp = read_segment_options(args);
-  MagnifyParams mp;
-  VolumeParams vp;
-  read_magnify_options(args, mp, vp);
+  const MagnifyOptions opts = read_magnify_options(args);
   OptimizeParams op;
   op.slide_rounds = static_cast<int>(args.integer("slide-rounds", 0, 100));
   GridParams gp;
@@ -101,7 +97,7 @@ int cmd_mesh(int argc, char** argv) {
   // 1-2. read, check, segment, ROIs
   TriMesh surf;
   Segmentation seg;
-  Status s = read_and_segment(input, args, sp, "mesh", surf, seg, stages);
+  Status s = read_and_segment(input, args, opts.segment, "mesh", surf, seg, stages);
   if (!s) {
     std::cerr << "hexmag mesh: " << s.message() << "\n";
     return 1;
@@ -110,7 +106,7 @@ int cmd_mesh(int argc, char** argv) {
   std::vector<RoiBox> measure_boxes;
   {
     Segmentation autoseg = seg;
-    if (!(s = select_rois("auto", {}, sp, autoseg))) return fail(s);
+    if (!(s = select_rois("auto", {}, opts.segment, autoseg))) return fail(s);
     const Segmentation& from = args.str("roi") == "none" && args.all("scale").empty() ? autoseg : seg;
     for (const auto& g : from.segments) {
       if (!g.roi) continue;
@@ -121,7 +117,7 @@ int cmd_mesh(int argc, char** argv) {
   // 3. magnification and the tet map
   progress("magnifying");
   VolumeMagnification vm;
-  if (!(s = magnify_volume(seg, mp, vp, vm, &stages))) return fail(s);
+  if (!(s = magnify_volume(seg, opts.surface, opts.volume, vm, &stages))) return fail(s);
   // 4-6. uniform hex mesh of the magnified volume, optimized there, mapped back, optimized in the
   //      original space (surface vertices sliding on the working surface: projecting onto
   //      bunny00's 75k raw triangles folded hexes).  The core offset trades boundary fit against

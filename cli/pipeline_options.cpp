@@ -29,18 +29,24 @@ SegmentParams read_segment_options(const Args& args) {
 }
 
 void declare_magnify_options(Args& args) {
+  declare_segment_options(args);
   args.option("band", "F", "free band around an ROI, in widths of its box base", "0.5")
       .option("tet-volume", "F", "max tet volume / bbox diagonal^3 (0: no bound)", "1e-4")
       .option("tet-quality", "F", "TetGen radius-edge bound, >= 1.1 (0: none)", "1.5");
 }
 
-void read_magnify_options(const Args& args, MagnifyParams& mp, VolumeParams& vp) {
+MagnifyOptions read_magnify_options(const Args& args) {
+  MagnifyOptions o;
+  o.segment = read_segment_options(args);
+  MagnifyParams& mp = o.surface;
+  VolumeParams& vp = o.volume;
   mp.band = args.number("band", 0.0, 10.0);
   vp.tet.max_volume_rel = args.number("tet-volume", 0.0, 1.0);
   if (vp.tet.max_volume_rel > 0 && vp.tet.max_volume_rel < 1e-7)
     throw UsageError("--tet-volume: at least 1e-7 (or 0); smaller bounds ask for billions of tets");
   vp.tet.radius_edge = args.number("tet-quality", 0.0, 100.0);
   if (vp.tet.radius_edge > 0 && vp.tet.radius_edge < 1.1) throw UsageError("--tet-quality: at least 1.1 (or 0)");
+  return o;
 }
 
 Status read_and_segment(const std::string& input, const Args& args, const SegmentParams& sp, const char* command,

@@ -17,9 +17,15 @@ namespace hexmag::cli {
 void declare_segment_options(Args& args);
 SegmentParams read_segment_options(const Args& args);
 
-/// --band --tet-volume --tet-quality
-void declare_magnify_options(Args& args);
-void read_magnify_options(const Args& args, MagnifyParams& mp, VolumeParams& vp);
+/// Everything the commands that magnify (magnify, mesh) read: the segment options, then
+/// --band --tet-volume --tet-quality.
+struct MagnifyOptions {
+  SegmentParams segment;
+  MagnifyParams surface;
+  VolumeParams volume;
+};
+void declare_magnify_options(Args& args);  ///< declares the segment options too
+MagnifyOptions read_magnify_options(const Args& args);
 
 /// Steps 1 and 2 of the pipeline: read and check the surface, segment it, select the ROIs
 /// (--roi, --scale); a record per step is appended to stages.  Errors name the input.

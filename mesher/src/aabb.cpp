@@ -138,54 +138,43 @@ double TriangleTree::squared_distance(const Eigen::Vector3d& p, Eigen::Vector3d*
 }
 
 double TriangleTree::ray_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, int* face) const {
-  double best = -1;
-  if (tree_.nodes.empty()) return best;
-  double limit = t_max;
-  std::vector<int> stack{0};
-  while (!stack.empty()) {
-    const BoxTree::Node& n = tree_.nodes[stack.back()];
-    stack.pop_back();
-    // slab test against [0, limit]
+  double best = -1, limit = t_max;
+  // slab test of a box against the ray's segment [0, limit]
+  auto enter = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     double t0 = 0, t1 = limit;
-    bool miss = false;
-    for (int a = 0; a < 3 && !miss; ++a) {
+    for (int a = 0; a < 3; ++a) {
       if (std::abs(d[a]) < 1e-300) {
-        miss = o[a] < n.lo[a] || o[a] > n.hi[a];
+        if (o[a] < lo[a] || o[a] > hi[a]) return false;
         continue;
       }
-      double ta = (n.lo[a] - o[a]) / d[a], tb = (n.hi[a] - o[a]) / d[a];
+      double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
       if (ta > tb) std::swap(ta, tb);
       t0 = std::max(t0, ta);
       t1 = std::min(t1, tb);
-      miss = t0 > t1;
+      if (t0 > t1) return false;
     }
-    if (miss) continue;
-    if (n.left >= 0) {
-      stack.push_back(n.left);
-      stack.push_back(n.right);
-      continue;
+    return true;
+  };
+  tree_.visit(enter, [&](int f) {
+    const Eigen::Vector3d a = V_.row(F_(f, 0)).transpose(), e1 = V_.row(F_(f, 1)).transpose() - a,
+                          e2 = V_.row(F_(f, 2)).transpose() - a;
+    const Eigen::Vector3d pv = d.cross(e2);
+    const double det = e1.dot(pv);
+    if (std::abs(det) < 1e-300) return true;
+    const Eigen::Vector3d tv = o - a;
+    const double u = tv.dot(pv) / det;
+    if (u < 0 || u > 1) return true;
+    const Eigen::Vector3d qv = tv.cross(e1);
+    const double v = d.dot(qv) / det;
+    if (v < 0 || u + v > 1) return true;
+    const double t = e2.dot(qv) / det;
+    if (t > 0 && t <= limit) {
+      limit = t;
+      best = t;
+      if (face) *face = f;
     }
-    for (int i = n.begin; i < n.end; ++i) {
-      const int f = tree_.order[i];
-      const Eigen::Vector3d a = V_.row(F_(f, 0)).transpose(), e1 = V_.row(F_(f, 1)).transpose() - a,
-                            e2 = V_.row(F_(f, 2)).transpose() - a;
-      const Eigen::Vector3d pv = d.cross(e2);
-      const double det = e1.dot(pv);
-      if (std::abs(det) < 1e-300) continue;
-      const Eigen::Vector3d tv = o - a;
-      const double u = tv.dot(pv) / det;
-      if (u < 0 || u > 1) continue;
-      const Eigen::Vector3d qv = tv.cross(e1);
-      const double v = d.dot(qv) / det;
-      if (v < 0 || u + v > 1) continue;
-      const double t = e2.dot(qv) / det;
-      if (t > 0 && t <= limit) {
-        limit = t;
-        best = t;
-        if (face) *face = f;
-      }
-    }
-  }
+    return true;
+  });
   return best;
 }
 

@@ -31,28 +31,20 @@ Eigen::Vector4d TetLocator::barycentric(int t, const Eigen::Vector3d& p) const {
 }
 
 double TetLocator::search(const Eigen::Vector3d& p, double r, int& tet, Eigen::Vector4d& bary, double best) const {
-  std::vector<int> stack{0};
-  while (!stack.empty()) {
-    const BoxTree::Node& n = tree_.nodes[stack.back()];
-    stack.pop_back();
-    if (((p - n.hi).array() > r).any() || ((n.lo - p).array() > r).any()) continue;
-    if (n.left >= 0) {
-      stack.push_back(n.left);
-      stack.push_back(n.right);
-      continue;
+  auto near = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    return !(((p - hi).array() > r).any() || ((lo - p).array() > r).any());
+  };
+  tree_.visit(near, [&](int t) {
+    if (!near(lo_[t], hi_[t])) return true;
+    const Eigen::Vector4d b = barycentric(t, p);
+    if (b.minCoeff() > best) {
+      best = b.minCoeff();
+      tet = t;
+      bary = b;
+      if (best >= 0) return false;  // inside: no tet can do better than hold p
     }
-    for (int i = n.begin; i < n.end; ++i) {
-      const int t = tree_.order[i];
-      if (((p - hi_[t]).array() > r).any() || ((lo_[t] - p).array() > r).any()) continue;
-      const Eigen::Vector4d b = barycentric(t, p);
-      if (b.minCoeff() > best) {
-        best = b.minCoeff();
-        tet = t;
-        bary = b;
-        if (best >= 0) return best;  // inside: no tet can do better than hold p
-      }
-    }
-  }
+    return true;
+  });
   return best;
 }
 

@@ -25,6 +25,26 @@ struct BoxTree {
   std::vector<int> order;  ///< item indices, leaves' ranges into it
   std::vector<Node> nodes;  ///< nodes[0] is the root (empty tree: no nodes)
 
+  /// Depth-first walk: the nodes whose box passes enter(lo, hi) are opened, and item(i) is
+  /// called for each item of an opened leaf; the walk stops when item returns false.
+  template <class Enter, class Item>
+  void visit(Enter&& enter, Item&& item) const {
+    if (nodes.empty()) return;
+    std::vector<int> stack{0};
+    while (!stack.empty()) {
+      const Node& n = nodes[stack.back()];
+      stack.pop_back();
+      if (!enter(n.lo, n.hi)) continue;
+      if (n.left >= 0) {
+        stack.push_back(n.left);
+        stack.push_back(n.right);
+        continue;
+      }
+      for (int i = n.begin; i < n.end; ++i)
+        if (!item(order[i])) return;
+    }
+  }
+
  private:
   int build(int begin, int end, const std::vector<Eigen::Vector3d>& lo, const std::vector<Eigen::Vector3d>& hi,
             const std::vector<Eigen::Vector3d>& centre);
