@@ -72,12 +72,14 @@ int cmd_mesh(int argc, char** argv) {
       .option("extractor", "NAME", "uniform hex mesher of the magnified volume (grid)", "grid")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
-      .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3");
+      .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3")
+      .option("fit-weight", "W", "pull of the surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md)", "0");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
   const MagnifyOptions opts = read_magnify_options(args);
   OptimizeParams op;
   op.slide_rounds = static_cast<int>(args.integer("slide-rounds", 0, 100));
+  op.fit_weight = args.number("fit-weight", 0.0, 1e6);
   GridParams gp;
   gp.target_hexes = args.integer("target-hex", 100, 5000000);
   gp.core_offset = args.number("core-offset", 0.0, 3.0);

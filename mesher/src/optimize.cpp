@@ -29,24 +29,92 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   const CornerMesh cm = hex_corners(mesh, h);
   const Eigen::MatrixX3d start = mesh.V;
   const TriangleTree tree(surface.V, surface.F);
+  // per-vertex element size (mean over its hexes), the scale of the fitting penalty
+  Eigen::VectorXd hv = Eigen::VectorXd::Zero(mesh.V.rows()), nv = Eigen::VectorXd::Zero(mesh.V.rows());
+  for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
+    for (int k = 0; k < 8; ++k) {
+      hv[mesh.H(e, k)] += h[e];
+      nv[mesh.H(e, k)] += 1;
+    }
+  hv = hv.cwiseQuotient(nv.cwiseMax(1.0));
+  // the hex boundary as triangles (two per quad) and the surface samples it should reach
+  const HexTopology topo = hex_topology(mesh);
+  Eigen::MatrixX3i bnd(2 * static_cast<Eigen::Index>(topo.boundary_faces.size()), 3);
+  for (size_t i = 0; i < topo.boundary_faces.size(); ++i) {
+    const auto& q = topo.faces[topo.boundary_faces[i]];
+    bnd.row(2 * i) << q[0], q[1], q[2];
+    bnd.row(2 * i + 1) << q[0], q[2], q[3];
+  }
+  // samples: the surface vertices and triangle centroids, with their (area-weighted) normals
+  const Eigen::Index nsv = surface.V.rows();
+  Eigen::MatrixX3d samples(nsv + surface.F.rows(), 3), sample_normals = Eigen::MatrixX3d::Zero(samples.rows(), 3);
+  samples.topRows(nsv) = surface.V;
+  for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    samples.row(nsv + f) = ((a + b + c) / 3).transpose();
+    sample_normals.row(nsv + f) = n.normalized().transpose();
+    for (int k = 0; k < 3; ++k) sample_normals.row(surface.F(f, k)) += n.transpose();
+  }
+  sample_normals.topRows(nsv).rowwise().normalize();
   // Rounds: every vertex moves, the surface ones in the tangent plane of their closest surface
-  // point; then those are projected back onto the surface.
+  // point and pulled towards their fitting targets; then those are projected back onto the surface.
   const std::vector<char> none;
   Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(mesh.V.rows(), 3);
+  auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
+    int f = -1;
+    tree.squared_distance(x, &cp, &f);
+    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
+    return Eigen::Vector3d((b - a).cross(c - a).normalized());
+  };
   auto project = [&]() {
     for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
       if (!on_surface[v]) continue;
       Eigen::Vector3d cp;
-      int f = -1;
-      tree.squared_distance(mesh.V.row(v).transpose(), &cp, &f);
+      normals.row(v) = closest(mesh.V.row(v).transpose(), cp).transpose();
       mesh.V.row(v) = cp.transpose();
-      const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
-      normals.row(v) = (b - a).cross(c - a).normalized().transpose();
+    }
+  };
+  // fitting targets: the mean of the vertex (on the surface) and the samples it should reach,
+  // projected onto the surface
+  Anchors anchors;
+  auto fit_targets = [&]() {
+    anchors.target = mesh.V;
+    anchors.weight = Eigen::VectorXd::Zero(mesh.V.rows());
+    if (bnd.rows() == 0) return;
+    Eigen::MatrixX3d sum = Eigen::MatrixX3d::Zero(mesh.V.rows(), 3);
+    Eigen::VectorXd count = Eigen::VectorXd::Zero(mesh.V.rows());
+    const TriangleTree btree(mesh.V, bnd);
+    r.fit_samples = 0;
+    for (Eigen::Index s = 0; s < samples.rows(); ++s) {
+      Eigen::Vector3d cp;
+      int f = -1;
+      const Eigen::Vector3d x = samples.row(s).transpose();
+      const double d = std::sqrt(btree.squared_distance(x, &cp, &f));
+      // a boundary facing the other way is another part of the volume (across a thin gap)
+      const Eigen::Vector3d a = mesh.V.row(bnd(f, 0)), b = mesh.V.row(bnd(f, 1)), c = mesh.V.row(bnd(f, 2));
+      if ((b - a).cross(c - a).normalized().dot(sample_normals.row(s)) < 0.5) continue;
+      int best = bnd(f, 0);
+      for (int k = 1; k < 3; ++k)
+        if ((mesh.V.row(bnd(f, k)).transpose() - cp).squaredNorm() < (mesh.V.row(best).transpose() - cp).squaredNorm()) best = bnd(f, k);
+      if (!on_surface[best] || d <= p.fit_reach * hv[best]) continue;
+      sum.row(best) += x.transpose();
+      count[best] += 1;
+      ++r.fit_samples;
+    }
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+      if (!on_surface[v]) continue;
+      if (count[v] == 0) continue;
+      anchors.weight[v] = p.fit_weight * hv[v];
+      Eigen::Vector3d cp;
+      closest((sum.row(v) / count[v]).transpose(), cp);
+      anchors.target.row(v) = cp.transpose();
     }
   };
   project();
   for (int round = 0; round < p.slide_rounds; ++round) {
-    untangle(cm, none, p.untangle, mesh.V, &normals);
+    if (p.fit_weight > 0) fit_targets();
+    untangle(cm, none, p.untangle, mesh.V, &normals, p.fit_weight > 0 ? &anchors : nullptr);
     project();
     ++r.slide_rounds;
   }
@@ -72,6 +140,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("min_sj", r.min_sj_after);
     stats->add("avg_sj", r.avg_sj_after);
     stats->add("slide_rounds", r.slide_rounds);
+    stats->add("fit_samples", static_cast<double>(r.fit_samples));
   }
   if (r.inverted_after > 0)
     return Status::error("optimize: " + std::to_string(r.inverted_after) + " hexes stay inverted");

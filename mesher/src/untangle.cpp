@@ -70,6 +70,7 @@ struct Energy {
   const CornerMesh& cm;
   const std::vector<char>& active;  // per corner
   double theta, eps;
+  const Anchors* anchors = nullptr;
   double operator()(const Eigen::MatrixX3d& V, Eigen::MatrixX3d* grad) const {
     const Eigen::Index nc = cm.corners.rows();
     std::vector<double> ec(nc, 0.0);
@@ -107,6 +108,11 @@ struct Energy {
           grad->row(cm.corners(c, 0)) -= dEc[c].col(k).transpose();
         }
       }
+    }
+    if (anchors) {
+      const Eigen::MatrixX3d diff = V - anchors->target;
+      e += (anchors->weight.array() * diff.rowwise().squaredNorm().array()).sum();
+      if (grad) *grad += 2 * (diff.array().colwise() * anchors->weight.array()).matrix();
     }
     return e;
   }
@@ -189,7 +195,7 @@ Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d
 }
 
 UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& o,
-                        Eigen::MatrixX3d& V, const Eigen::MatrixX3d* slide) {
+                        Eigen::MatrixX3d& V, const Eigen::MatrixX3d* slide, const Anchors* anchors) {
   UntangleReport r;
   const Eigen::Index nc = cm.corners.rows();
   std::vector<char> active(nc, 1);
@@ -211,12 +217,12 @@ UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, c
   if (nc == 0 || (o.stop_when_untangled && r.inverted_before == 0)) return r;
   // eps: start where the most inverted corner still has a finite, well-scaled energy
   double eps = md > 0 ? 1e-3 : std::sqrt(1e-12 + 0.04 * md * md);
-  double e_prev = Energy{cm, active, o.theta, eps}(V, nullptr);
+  double e_prev = Energy{cm, active, o.theta, eps, anchors}(V, nullptr);
   long long best = r.inverted_before;
   int stalled = 0;
   for (r.outer = 0; r.outer < o.max_outer && stalled < o.max_stalled;) {
     ++r.outer;
-    const Energy energy{cm, active, o.theta, eps};
+    const Energy energy{cm, active, o.theta, eps, anchors};
     r.inner += lbfgs(energy, locked, slide, o.max_inner, o.memory, V);
     const double e = energy(V, nullptr);
     long long inv = 0;
@@ -235,7 +241,7 @@ UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, c
     if (md < mu) eps = 2 * std::sqrt(mu * (mu - md));
     else eps = 1e-10;
     if (inv == 0 && (o.stop_when_untangled || std::abs(e_prev - e) <= 1e-4 * std::abs(e))) break;
-    e_prev = Energy{cm, active, o.theta, eps}(V, nullptr);
+    e_prev = Energy{cm, active, o.theta, eps, anchors}(V, nullptr);
   }
   return r;
 }

@@ -89,3 +89,30 @@ TEST(Untangle, ResultDoesNotDependOnTheScaleOfTheModel) {
     EXPECT_GT(scaled_jacobian(m).minCoeff(), 0.9) << "scale " << scale;
   }
 }
+
+TEST(Untangle, AnchorsPullTowardsTheirTargetsMoreAsTheWeightGrows) {
+  // A regular grid is the shape optimum; an anchor on one interior vertex pulls it off that
+  // optimum: the stronger the weight, the nearer the target (and a huge weight reaches it).
+  const int p = 5, v = 1 + p * (1 + p * 1);  // vertex (1,1,1)/4
+  const Eigen::RowVector3d target(0.3, 0.32, 0.28);
+  double prev = 1e9;
+  for (double w : {0.0, 0.05, 1.0, 1e4}) {
+    HexMesh m = cube_grid(4);
+    const std::vector<char> locked = boundary_of_grid(m);
+    const CornerMesh cm = hex_corners(m, Eigen::VectorXd::Constant(m.H.rows(), 0.25));
+    Anchors a;
+    a.target = m.V;
+    a.weight = Eigen::VectorXd::Zero(m.V.rows());
+    a.target.row(v) = target;
+    a.weight[v] = w;
+    UntangleOptions o;
+    o.stop_when_untangled = false;
+    const UntangleReport r = untangle(cm, locked, o, m.V, nullptr, &a);
+    EXPECT_EQ(r.inverted_after, 0);
+    const double d = (m.V.row(v) - target).norm();
+    if (w == 0) EXPECT_NEAR(d, (Eigen::RowVector3d(0.25, 0.25, 0.25) - target).norm(), 1e-6) << "no pull: it stays";
+    EXPECT_LT(d, prev) << "weight " << w;
+    prev = d;
+  }
+  EXPECT_LT(prev, 1e-3) << "a huge weight puts the vertex on its target";
+}

@@ -15,6 +15,13 @@ struct OptimizeParams {
   /// Rounds of sliding: all vertices move, the surface ones in the tangent plane at their
   /// closest surface point; then those are projected back onto the surface.
   int slide_rounds = 3;
+  /// Surface fitting during the sliding rounds: each surface vertex is pulled (a penalty of
+  /// fit_weight * h * |x - target|^2, h its elements' size, so it scales like the shape energy)
+  /// towards its closest surface point, and further towards the surface samples the hex boundary
+  /// misses by more than fit_reach * h for which it is the nearest boundary vertex: tips and
+  /// thin parts the padding did not reach.  0 turns the pull off (pure sliding).
+  double fit_weight = 0.0;
+  double fit_reach = 0.05;
   UntangleOptions untangle = [] {
     UntangleOptions o;
     o.stop_when_untangled = false;  // go on improving the shapes
@@ -28,6 +35,7 @@ struct OptimizeReport {
   long long inverted_before = 0, inverted_after = 0;  ///< elements with scaled Jacobian <= 0
   double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
   int slide_rounds = 0;  ///< sliding rounds kept
+  long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
   bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
 };
 
