@@ -9,6 +9,7 @@
 #include "hexmag/magnify.h"
 #include "hexmag/map_back.h"
 #include "hexmag/optimize.h"
+#include "hexmag/pipeline.h"
 #include "hexmag/quality.h"
 #include "hexmag/surface_check.h"
 #include "pipeline_options.h"
@@ -71,6 +72,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("target-hex", "N", "number of hexes aimed at", "10000")
       .option("extractor", "NAME", "uniform hex mesher of the magnified volume (grid)", "grid")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
+      .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3")
       .option("fit-weight", "W", "pull of the surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md)", "0");
@@ -83,6 +85,9 @@ int cmd_mesh(int argc, char** argv) {
   GridParams gp;
   gp.target_hexes = args.integer("target-hex", 100, 5000000);
   gp.core_offset = args.number("core-offset", 0.0, 3.0);
+  if (args.str("grid-axes") != "principal" && args.str("grid-axes") != "xyz")
+    throw UsageError("--grid-axes: 'principal' or 'xyz' expected, not '" + args.str("grid-axes") + "'");
+  gp.principal_axes = args.str("grid-axes") == "principal";
   if (args.str("extractor") != "grid") throw UsageError("--extractor: only 'grid' is available");
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string ext = file_extension(output);
@@ -116,57 +121,21 @@ int cmd_mesh(int argc, char** argv) {
       if (roi_box(from, g.id, b)) measure_boxes.push_back(b);
     }
   }
-  // 3. magnification and the tet map
-  progress("magnifying");
-  VolumeMagnification vm;
-  if (!(s = magnify_volume(seg, opts.surface, opts.volume, vm, &stages))) return fail(s);
-  // 4-6. uniform hex mesh of the magnified volume, optimized there, mapped back, optimized in the
-  //      original space (surface vertices sliding on the working surface: projecting onto
-  //      bunny00's 75k raw triangles folded hexes).  The core offset trades boundary fit against
-  //      padding thickness: 0.1 fitted bear best (Hausdorff 7.7 per mille at 11,696 hexes, against
-  //      42 at 0.35) but left hexes inverted where parts are thin, so without --core-offset the
-  //      thicker paddings are tried in turn until one gives a mesh with no inverted element.
-  const TriMesh deformed_surface{vm.deformed.V.topRows(vm.surface_vertices), seg.surface.F};
-  std::vector<double> offsets = {0.1, 0.35, 0.6};
-  if (args.has("core-offset")) offsets = {gp.core_offset};
-  GridHexMesh gm;
-  HexMesh mesh;
-  Status opt;
-  std::vector<StageStats> attempt;
-  for (size_t a = 0; a < offsets.size(); ++a) {
-    attempt.clear();
-    gp.core_offset = offsets[a];
-    progress("extracting the hex mesh");
-    StageStats ex_stats("extract " + args.str("extractor"));
-    if (!(s = extract_grid(vm.deformed, deformed_surface, gp, gm, &ex_stats))) return fail(s);
-    ex_stats.add("core_offset", gp.core_offset);
-    attempt.push_back(ex_stats);
-    progress("optimizing in the magnified space");
-    StageStats o1("optimize magnified");
-    (void)optimize_hex(deformed_surface, gm.on_surface, op, gm.mesh, nullptr, &o1);
-    attempt.push_back(o1);
-    progress("mapping back");
-    StageStats mb_stats("map back");
-    const double tm = now_seconds();
-    mesh = gm.mesh;
-    MapBackReport mbr;
-    if (!(s = map_back(vm.deformed, vm.original, gm.mesh.V, mesh.V, &mbr))) return fail(s);
-    mb_stats.seconds = seconds_since(tm);
-    mb_stats.add("points", static_cast<double>(mbr.points));
-    mb_stats.add("outside", static_cast<double>(mbr.outside));
-    const Eigen::VectorXd sj_mapped = scaled_jacobian(mesh);
-    mb_stats.add("inverted", static_cast<double>((sj_mapped.array() <= 0).count()));
-    mb_stats.add("min_sj", sj_mapped.minCoeff());
-    attempt.push_back(mb_stats);
-    progress("optimizing");
-    StageStats opt_stats("optimize");
-    opt = optimize_hex(seg.surface, gm.on_surface, op, mesh, nullptr, &opt_stats);
-    if (!opt && a + 1 < offsets.size())
-      opt_stats.warn(opt.message() + " with core offset " + std::to_string(offsets[a]) + ": trying a thicker padding");
-    attempt.push_back(opt_stats);
-    stages.insert(stages.end(), attempt.begin(), attempt.end());
-    if (opt) break;
-  }
+  // 3-6. magnification and the tet map; uniform hex mesh of the magnified volume, optimized
+  //      there, mapped back, optimized in the original space
+  PipelineParams pp;
+  pp.surface = opts.surface;
+  pp.volume = opts.volume;
+  pp.grid = gp;
+  pp.optimize = op;
+  if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
+  PipelineResult res;
+  if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
+  const VolumeMagnification& vm = res.vm;
+  const GridHexMesh& gm = res.grid;
+  const HexMesh& mesh = res.mesh;
+  const Status& opt = res.optimized;
+  const TriMesh& deformed_surface = res.deformed_surface;
   if (!(s = write_hex_mesh(stem + ".magnified.vtu", gm.mesh))) return fail(s);
   // 7. measure
   progress("measuring");
@@ -200,13 +169,7 @@ int cmd_mesh(int argc, char** argv) {
     DataArray sjd{"scaled_jacobian", 1, {}, false}, roi{"roi", 1, {}, true};
     const Eigen::VectorXd sj = scaled_jacobian(mesh);
     sjd.values.assign(sj.data(), sj.data() + sj.size());
-    roi.values.assign(mesh.H.rows(), -1);
-    for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (int k = 0; k < 8; ++k) c += mesh.V.row(mesh.H(e, k)).transpose() / 8;
-      for (const auto& r : vm.rois)
-        if (box_distance(r.box, c) == 0) roi.values[e] = r.id;
-    }
+    roi.values = hex_roi_ids(mesh, vm);
     DataArray layer{"padding", 1, std::vector<double>(mesh.H.rows(), 0.0), true};
     for (Eigen::Index e = gm.core_hexes; e < mesh.H.rows(); ++e) layer.values[e] = 1;
     data.cell_data = {sjd, roi, layer};

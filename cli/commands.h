@@ -9,4 +9,5 @@ int cmd_segment(int argc, char** argv);
 int cmd_solve(int argc, char** argv);
 int cmd_magnify(int argc, char** argv);
 int cmd_mesh(int argc, char** argv);
+int cmd_shape(int argc, char** argv);
 }  // namespace hexmag::cli

@@ -87,8 +87,11 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
   c /= total;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (Eigen::Index t = 0; t < tets.T.rows(); ++t) cov += vol[t] * (cent[t] - c) * (cent[t] - c).transpose();
-  Eigen::Matrix3d R = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().rowwise().reverse();
-  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (p.principal_axes) {
+    R = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().rowwise().reverse();
+    if (R.determinant() < 0) R.col(2) = -R.col(2);
+  }
   Grid g;
   g.axes = R;
   // element size: the core plus padding holds about target_hexes elements of volume h^3

@@ -170,4 +170,42 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
   return {};
 }
 
+Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface_faces, Eigen::Index surface_vertices,
+                        const Eigen::VectorXd& tet_scale, const ScaleFieldParams& p, VolumeMagnification& out,
+                        StageStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (tet_scale.size() != original.T.rows()) return Status::error("magnify by scale: one factor per tet expected");
+  if (!tet_scale.allFinite() || tet_scale.minCoeff() <= 0) return Status::error("magnify by scale: factors must be positive");
+  out = VolumeMagnification{};
+  out.original = original;
+  out.deformed = original;
+  out.surface_vertices = surface_vertices;
+  CornerMesh cm = tet_corners(original);
+  for (Eigen::Index t = 0; t < original.T.rows(); ++t) {
+    const double s = tet_scale[t];
+    cm.inverse_reference[t] /= s;
+    cm.weight[t] *= s * s * s;
+  }
+  // start from the mean factor (a uniform scaling, which keeps every tet valid) about the centroid
+  const Eigen::RowVector3d c = original.V.colwise().mean();
+  const double mean = std::cbrt((tet_scale.array().cube() * tet_volumes(original).array()).sum() / tet_volumes(original).sum());
+  out.deformed.V = ((original.V.rowwise() - c) * mean).rowwise() + c;
+  const UntangleReport u = untangle(cm, {}, p.untangle, out.deformed.V);
+  out.inverted_tets = u.inverted_after;
+  out.self_intersections = cgal::self_intersecting_pairs(TriMesh{out.deformed.V.topRows(surface_vertices), surface_faces}, 1000);
+  if (stats) {
+    stats->seconds = seconds_since(t0);
+    stats->add("tets", static_cast<double>(original.T.rows()));
+    stats->add("max_scale", tet_scale.maxCoeff());
+    stats->add("iterations", static_cast<double>(u.inner));
+    stats->add("inverted_tets", static_cast<double>(u.inverted_after));
+    stats->add("self_intersections", static_cast<double>(out.self_intersections));
+  }
+  if (out.inverted_tets > 0)
+    return Status::error("magnify by scale: " + std::to_string(out.inverted_tets) + " tets stay inverted");
+  if (out.self_intersections > 0)
+    return Status::error("magnify by scale: the deformed surface intersects itself (" + std::to_string(out.self_intersections) + " face pairs)");
+  return {};
+}
+
 }  // namespace hexmag

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "hexmag/io.h"
+#include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
 #include "test_util.h"
 
@@ -172,5 +173,27 @@ TEST(SurfaceCheck, PublicModelsPass) {
     EXPECT_TRUE(st.ok()) << st.message();
     EXPECT_EQ(r.components, 1) << name;
     EXPECT_GT(r.volume, 0) << name;
+  }
+}
+
+TEST(SurfaceCheck, GeneratedCaseShapesAreClosedOutwardAndHaveTheirVolume) {
+  const double pi = std::acos(-1.0);
+  struct Shape {
+    const char* name;
+    TriMesh s;
+    double volume, tol;
+  };
+  // the quarter hole is a polygon inscribed in the circle: its area is within 1% of pi a^2 / 4
+  std::vector<Shape> shapes = {
+      {"plate", plate_with_hole_quarter(5, 1, 0.5, 0.1), (25 - pi / 4) * 0.5, 0.01 * pi / 4 * 0.5},
+      {"l_bracket", l_bracket(2, 1, 0.5, 0.1), 3 * 0.5, 1e-12},
+      {"notched_beam", notched_beam(10, 1, 1, 0.3, 0.1, 0.1), 10 - 0.1 * 0.3, 1e-12}};
+  for (auto& sh : shapes) {
+    SurfaceReport r;
+    const Status st = check_surface(sh.name, sh.s, SurfaceCheckParams{}, &r);
+    ASSERT_TRUE(st.ok()) << sh.name << ": " << st.message();
+    EXPECT_EQ(r.flipped_faces, 0) << sh.name << ": generated outward";
+    EXPECT_EQ(r.self_intersecting_pairs, 0) << sh.name;
+    EXPECT_NEAR(r.volume, sh.volume, sh.tol) << sh.name;
   }
 }

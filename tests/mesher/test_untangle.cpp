@@ -110,7 +110,9 @@ TEST(Untangle, AnchorsPullTowardsTheirTargetsMoreAsTheWeightGrows) {
     const UntangleReport r = untangle(cm, locked, o, m.V, nullptr, &a);
     EXPECT_EQ(r.inverted_after, 0);
     const double d = (m.V.row(v) - target).norm();
-    if (w == 0) EXPECT_NEAR(d, (Eigen::RowVector3d(0.25, 0.25, 0.25) - target).norm(), 1e-6) << "no pull: it stays";
+    if (w == 0) {
+      EXPECT_NEAR(d, (Eigen::RowVector3d(0.25, 0.25, 0.25) - target).norm(), 1e-6) << "no pull: it stays";
+    }
     EXPECT_LT(d, prev) << "weight " << w;
     prev = d;
   }

@@ -17,6 +17,9 @@ struct GridParams {
   /// the padding layer is then between core_offset and about 1 + core_offset elements thick.
   double core_offset = 0.1;
   int max_repair_rounds = 20;  ///< rounds of non-manifold repair
+  /// Orient the grid by the volume's principal axes; false: along x, y, z (for parts whose faces
+  /// are axis-aligned, as the generated plate and bracket are: their principal axes are diagonal).
+  bool principal_axes = true;
 };
 
 struct GridHexMesh {

@@ -92,6 +92,33 @@ struct VolumeMagnification {
 Status magnify_volume(const Segmentation& seg, const MagnifyParams& mparams, const VolumeParams& vparams,
                       VolumeMagnification& out, std::vector<StageStats>* stages = nullptr);
 
+struct ScaleFieldParams {
+  /// The deformation's energy: corner energies of every tet against its original shape scaled
+  /// by its factor.  theta 0.5 weighs volume (the factor) as much as shape.
+  UntangleOptions untangle = [] {
+    UntangleOptions o;
+    o.theta = 0.5;
+    o.stop_when_untangled = false;
+    o.max_outer = 12;
+    o.max_inner = 300;
+    return o;
+  }();
+};
+
+/// Volumetric magnification by a scale field (the adaptive loop's route (b)): each tet t of
+/// `original` should become tet_scale[t] times itself, up to a rotation.  Minimizes the
+/// foldover-free energy of untangle.h with each tet's reference scaled by its factor, over every
+/// vertex (the surface is free), from the original positions; a field that is constant gives a
+/// pure scaling.  Unlike the ROI boxes, any sizing field becomes a deformation.
+/// @param[in] original          the tet mesh of the working surface (its first surface_vertices
+///                              vertices are the surface's)
+/// @param[in] surface_faces     the working surface's triangles (for the self-intersection test)
+/// @param[in] tet_scale         #T factors >= 1
+/// @return error if a tet is inverted or the deformed surface intersects itself
+Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface_faces, Eigen::Index surface_vertices,
+                        const Eigen::VectorXd& tet_scale, const ScaleFieldParams& params, VolumeMagnification& out,
+                        StageStats* stats = nullptr);
+
 /// Factors as "2x2x1.5" (three significant digits each), for reports and warnings.
 std::string scale_text(const std::array<double, 3>& scale);
 

@@ -1,0 +1,103 @@
+#include "hexmag/adapt/sizing.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "hexmag/map_back.h"
+#include "hexmag/quality.h"
+#include "hexmag/tetrahedralize.h"
+
+namespace hexmag::adapt {
+
+Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta, const SizingParams& p) {
+  const Eigen::Index n = mesh.H.rows();
+  Eigen::VectorXd g(n), vol(n);
+  for (Eigen::Index e = 0; e < n; ++e) {
+    Eigen::Matrix<double, 8, 3> X;
+    for (int k = 0; k < 8; ++k) X.row(k) = mesh.V.row(mesh.H(e, k));
+    vol[e] = std::max(std::abs(hex_volume(X)), 1e-300);
+    const double h = std::cbrt(vol[e]);
+    g[e] = std::pow(eta[e] * eta[e] / (vol[e] * h * h) + 1e-300, 0.2);
+  }
+  // the reference: the factor 1 goes to the unmagnified_volume fraction with the smallest g
+  std::vector<Eigen::Index> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return g[a] < g[b] || (g[a] == g[b] && a < b); });
+  const double total = vol.sum();
+  double acc = 0, ref = n > 0 ? g[order.back()] : 1;
+  for (Eigen::Index i : order) {
+    acc += vol[i];
+    if (acc >= p.unmagnified_volume * total) {
+      ref = g[i];
+      break;
+    }
+  }
+  Eigen::VectorXd s(n);
+  for (Eigen::Index e = 0; e < n; ++e) s[e] = std::clamp(ref > 0 ? g[e] / ref : 1.0, 1.0, p.max_scale);
+  return s;
+}
+
+TetMesh hex_to_tets(const HexMesh& mesh) {
+  // the 6 tets around the diagonal 0-6 of the VTK hex
+  static constexpr int kSplit[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6}, {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
+  TetMesh t;
+  t.V = mesh.V;
+  t.T.resize(6 * mesh.H.rows(), 4);
+  for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
+    for (int k = 0; k < 6; ++k)
+      for (int j = 0; j < 4; ++j) t.T(6 * e + k, j) = mesh.H(e, kSplit[k][j]);
+  return t;
+}
+
+Eigen::VectorXd tet_scale_field(const TetMesh& tets, const HexMesh& mesh, const Eigen::VectorXd& hex_scale,
+                                const SizingParams& p) {
+  const TetMesh split = hex_to_tets(mesh);
+  const TetLocator locator(split);
+  const Eigen::Index nt = tets.T.rows();
+  Eigen::VectorXd s(nt);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    int k = -1;
+    Eigen::Vector4d bary;
+    locator.locate(tet_centroid(tets, t), k, bary);
+    s[t] = hex_scale[k / 6];
+  }
+  // face adjacency
+  std::map<std::array<int, 3>, int> first;
+  std::vector<std::vector<int>> nbr(nt);
+  static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+  for (Eigen::Index t = 0; t < nt; ++t)
+    for (const auto& f : kFace) {
+      std::array<int, 3> key = {tets.T(t, f[0]), tets.T(t, f[1]), tets.T(t, f[2])};
+      std::sort(key.begin(), key.end());
+      auto [it, fresh] = first.emplace(key, static_cast<int>(t));
+      if (!fresh) {
+        nbr[t].push_back(it->second);
+        nbr[it->second].push_back(static_cast<int>(t));
+      }
+    }
+  for (int sweep = 0; sweep < p.smoothing; ++sweep) {
+    Eigen::VectorXd next = s;
+    for (Eigen::Index t = 0; t < nt; ++t) {
+      double sum = s[t];
+      for (int u : nbr[t]) sum += s[u];
+      next[t] = sum / static_cast<double>(1 + nbr[t].size());
+    }
+    s = next;
+  }
+  // gradation: raise every factor to at least its neighbours' / gradation, to a fixed point
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Eigen::Index t = 0; t < nt; ++t)
+      for (int u : nbr[t])
+        if (s[u] / p.gradation > s[t] * (1 + 1e-12)) {
+          s[t] = s[u] / p.gradation;
+          changed = true;
+        }
+  }
+  return s.cwiseMax(1.0).cwiseMin(p.max_scale);
+}
+
+}  // namespace hexmag::adapt

@@ -1,0 +1,60 @@
+#pragma once
+/// @file pipeline.h
+/// Steps 3 to 6 of the adaptive mesher (paper sections 3.2-3.5) on a segmentation whose ROIs
+/// are chosen: magnification and the tet map, a uniform hex mesh of the magnified volume,
+/// optimized there, mapped back, and optimized in the original space.  `hexmag mesh` and the
+/// adaptive loop (adapt/) both run it.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hexmag/extract_grid.h"
+#include "hexmag/magnify.h"
+#include "hexmag/optimize.h"
+#include "hexmag/segment.h"
+#include "hexmag/status.h"
+
+namespace hexmag {
+
+struct PipelineParams {
+  MagnifyParams surface;
+  VolumeParams volume;
+  GridParams grid;          ///< its core_offset is replaced by each of core_offsets in turn
+  OptimizeParams optimize;
+  /// Core offsets tried in turn until the mesh has no inverted element.  0.1 fitted bear best
+  /// (Hausdorff 7.7 per mille at 11,696 hexes, against 42 at 0.35) but left hexes inverted where
+  /// parts are thin; the thicker paddings rescue those.
+  std::vector<double> core_offsets = {0.1, 0.35, 0.6};
+};
+
+struct PipelineResult {
+  VolumeMagnification vm;
+  TriMesh deformed_surface;  ///< the magnified working surface
+  GridHexMesh grid;          ///< the uniform mesh of the magnified volume (optimized there)
+  HexMesh mesh;              ///< the adaptive mesh in the original space
+  double core_offset = 0;    ///< the one that was kept
+  /// ok, or the optimizer's error: some hex stayed inverted with every core offset (the mesh of
+  /// the last attempt is kept for inspection; it is not a valid result)
+  Status optimized;
+};
+
+/// Run the stages on seg (its working surface and its ROIs with their factors).
+/// @param[out] stages    one record per stage and attempt is appended
+/// @param[in]  progress  called with a short description as each long stage starts (may be empty)
+/// @return error if a stage fails outright (magnification, extraction, map back); an element
+///         left inverted is reported in out.optimized instead
+Status run_pipeline(const Segmentation& seg, const PipelineParams& params, PipelineResult& out,
+                    std::vector<StageStats>* stages = nullptr,
+                    const std::function<void(const char*)>& progress = {});
+
+/// Steps 4-6 on a magnification made elsewhere (e.g. by a sizing field, magnify_by_scale):
+/// out.vm is taken as given; `surface` is the original working surface, whose vertices are the
+/// first vm.surface_vertices of the tet meshes and whose triangles bound them.
+Status run_pipeline_on(const TriMesh& surface, const PipelineParams& params, PipelineResult& out,
+                       std::vector<StageStats>* stages = nullptr,
+                       const std::function<void(const char*)>& progress = {});
+
+/// Per hex: the id of the ROI whose box holds its centroid, or -1.
+std::vector<double> hex_roi_ids(const HexMesh& mesh, const VolumeMagnification& vm);
+
+}  // namespace hexmag

@@ -1,0 +1,84 @@
+#include "hexmag/pipeline.h"
+
+#include <chrono>
+
+#include "hexmag/map_back.h"
+#include "hexmag/quality.h"
+
+namespace hexmag {
+
+Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
+                    std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
+  auto say = [&](const char* what) {
+    if (progress) progress(what);
+  };
+  std::vector<StageStats> local;
+  std::vector<StageStats>& st = stages ? *stages : local;
+  out = PipelineResult{};
+  say("magnifying");
+  Status s = magnify_volume(seg, p.surface, p.volume, out.vm, &st);
+  if (!s) return s;
+  return run_pipeline_on(seg.surface, p, out, &st, progress);
+}
+
+Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, PipelineResult& out,
+                       std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
+  auto say = [&](const char* what) {
+    if (progress) progress(what);
+  };
+  std::vector<StageStats> local;
+  std::vector<StageStats>& st = stages ? *stages : local;
+  Status s;
+  // Surface vertices slide on the working surface (projecting onto bunny00's 75k raw triangles
+  // folded hexes).
+  out.deformed_surface = TriMesh{out.vm.deformed.V.topRows(out.vm.surface_vertices), surface.F};
+  if (p.core_offsets.empty()) return Status::error("pipeline: no core offset to try");
+  for (size_t a = 0; a < p.core_offsets.size(); ++a) {
+    GridParams gp = p.grid;
+    gp.core_offset = p.core_offsets[a];
+    say("extracting the hex mesh");
+    StageStats ex("extract grid");
+    if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) return s;
+    ex.add("core_offset", gp.core_offset);
+    st.push_back(ex);
+    say("optimizing in the magnified space");
+    StageStats o1("optimize magnified");
+    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, p.optimize, out.grid.mesh, nullptr, &o1);
+    st.push_back(o1);
+    say("mapping back");
+    StageStats mb("map back");
+    const auto t0 = std::chrono::steady_clock::now();
+    out.mesh = out.grid.mesh;
+    MapBackReport mbr;
+    if (!(s = map_back(out.vm.deformed, out.vm.original, out.grid.mesh.V, out.mesh.V, &mbr))) return s;
+    mb.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    mb.add("points", static_cast<double>(mbr.points));
+    mb.add("outside", static_cast<double>(mbr.outside));
+    const Eigen::VectorXd sj = scaled_jacobian(out.mesh);
+    mb.add("inverted", static_cast<double>((sj.array() <= 0).count()));
+    mb.add("min_sj", sj.minCoeff());
+    st.push_back(mb);
+    say("optimizing");
+    StageStats o2("optimize");
+    out.optimized = optimize_hex(surface, out.grid.on_surface, p.optimize, out.mesh, nullptr, &o2);
+    out.core_offset = gp.core_offset;
+    if (!out.optimized && a + 1 < p.core_offsets.size())
+      o2.warn(out.optimized.message() + " with core offset " + std::to_string(gp.core_offset) + ": trying a thicker padding");
+    st.push_back(o2);
+    if (out.optimized) break;
+  }
+  return {};
+}
+
+std::vector<double> hex_roi_ids(const HexMesh& mesh, const VolumeMagnification& vm) {
+  std::vector<double> roi(mesh.H.rows(), -1);
+  for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 8; ++k) c += mesh.V.row(mesh.H(e, k)).transpose() / 8;
+    for (const auto& r : vm.rois)
+      if (box_distance(r.box, c) == 0) roi[e] = r.id;
+  }
+  return roi;
+}
+
+}  // namespace hexmag

@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "hexmag/adapt/estimator.h"
+#include "hexmag/adapt/sizing.h"
+#include "hexmag/tetrahedralize.h"
+#include "hexmag/shapes.h"
+#include "test_util.h"
+
+using namespace hexmag;
+using namespace hexmag::adapt;
+
+namespace {
+
+// a unit-cube grid with its interior nodes moved at random (seeded) by up to 20% of a cell
+HexMesh distorted_grid(int n, unsigned seed) {
+  HexMesh m = test::grid(n, n, n);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> d(-0.2 / n, 0.2 / n);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    bool interior = true;
+    for (int k = 0; k < 3; ++k) interior = interior && m.V(v, k) > 1e-12 && m.V(v, k) < 1 - 1e-12;
+    if (interior)
+      for (int k = 0; k < 3; ++k) m.V(v, k) += d(rng);
+  }
+  return m;
+}
+
+Eigen::VectorXd field(const HexMesh& m, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& f) {
+  Eigen::VectorXd u(3 * m.V.rows());
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) u.segment<3>(3 * v) = f(m.V.row(v).transpose());
+  return u;
+}
+
+}  // namespace
+
+TEST(Estimator, LinearDisplacementHasNoError) {
+  const HexMesh m = distorted_grid(5, 7);
+  Eigen::Matrix3d A;
+  A << 1e-3, 2e-4, -3e-4, 5e-4, -2e-3, 1e-4, 0, 7e-4, 1.5e-3;
+  const Eigen::VectorXd u = field(m, [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(A * x + Eigen::Vector3d(0.1, -0.2, 0.3)); });
+  fem::Material mat;
+  mat.E = 200e3;
+  mat.nu = 0.3;
+  const ErrorEstimate r = zz_estimate(m, mat, u);
+  EXPECT_GT(r.energy_norm, 0);
+  EXPECT_LT(r.relative, 1e-10);
+  EXPECT_LT(r.eta.maxCoeff(), 1e-10 * r.energy_norm);
+}
+
+TEST(Estimator, PositiveForACurvedFieldAndConvergesAtRateOne) {
+  // the nodal interpolant of a smooth field: its stress error is O(h) in the energy norm, and
+  // the recovered stress is closer, so the estimate falls like h
+  auto f = [](const Eigen::Vector3d& x) {
+    return Eigen::Vector3d(0.01 * std::sin(2 * x.x()) * std::cos(x.y()), 0.01 * x.z() * x.x() * x.x(), 0.01 * std::cos(x.y() + x.z()));
+  };
+  fem::Material mat;
+  std::vector<double> eta;
+  for (int n : {4, 8, 16}) {
+    const HexMesh m = test::grid(n, n, n);
+    const ErrorEstimate r = zz_estimate(m, mat, field(m, f));
+    EXPECT_GT(r.eta.minCoeff(), 0) << n;
+    EXPECT_GT(r.relative, 0) << n;
+    eta.push_back(r.eta_total);
+  }
+  for (size_t k = 1; k < eta.size(); ++k) {
+    const double rate = std::log2(eta[k - 1] / eta[k]);
+    EXPECT_GT(rate, 0.85) << "level " << k;
+    EXPECT_LT(rate, 1.15) << "level " << k;
+  }
+}
+
+TEST(Sizing, FactorsAreLargestWhereTheErrorIsAndStayInRange) {
+  const HexMesh m = test::grid(6, 6, 6);
+  // error concentrated at the corner (0, 0, 0), decaying away from it
+  Eigen::VectorXd eta(m.H.rows());
+  for (Eigen::Index e = 0; e < m.H.rows(); ++e) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 8; ++k) c += m.V.row(m.H(e, k)).transpose() / 8;
+    eta[e] = 1.0 / (0.05 + c.squaredNorm());
+  }
+  SizingParams p;
+  const Eigen::VectorXd s = hex_scale_field(m, eta, p);
+  Eigen::Index top_eta, top_s;
+  eta.maxCoeff(&top_eta);
+  s.maxCoeff(&top_s);
+  EXPECT_EQ(top_eta, top_s);
+  EXPECT_GE(s.minCoeff(), 1.0);
+  EXPECT_LE(s.maxCoeff(), p.max_scale);
+  EXPECT_GT(s.maxCoeff(), 1.5);
+  // half the volume (the smallest errors) stays at factor 1
+  EXPECT_NEAR(static_cast<double>((s.array() == 1.0).count()) / s.size(), 0.5, 0.05);
+  // on a tet mesh of the same cube: the factor follows and respects the gradation
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(test::box_surface(), TetParams{}, t).ok());
+  const Eigen::VectorXd st = tet_scale_field(t, m, s, p);
+  ASSERT_EQ(st.size(), t.T.rows());
+  EXPECT_GE(st.minCoeff(), 1.0);
+  EXPECT_LE(st.maxCoeff(), p.max_scale);
+  Eigen::Index near = 0, far = 0;
+  double dn = 1e9, df = -1;
+  for (Eigen::Index k = 0; k < t.T.rows(); ++k) {
+    const double d = tet_centroid(t, k).norm();
+    if (d < dn) dn = d, near = k;
+    if (d > df) df = d, far = k;
+  }
+  EXPECT_GT(st[near], st[far]);
+  EXPECT_LT(st[far], 1.5) << "far from the error the factor stays near 1";
+}
