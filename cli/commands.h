@@ -10,4 +10,6 @@ int cmd_solve(int argc, char** argv);
 int cmd_magnify(int argc, char** argv);
 int cmd_mesh(int argc, char** argv);
 int cmd_shape(int argc, char** argv);
+int cmd_adapt(int argc, char** argv);
+int cmd_compare(int argc, char** argv);
 }  // namespace hexmag::cli

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "hexmag/aabb.h"
+#include "hexmag/features.h"
 #include "hexmag/hex_topology.h"
 #include "hexmag/map_back.h"
 #include "hexmag/quality.h"
@@ -185,14 +186,19 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
   // and curved parts (276 of 10,752 hexes inverted on bunny00).
   std::map<int, Eigen::Vector3d> normal;
   std::map<int, std::vector<int>> ring;
+  std::map<int, int> dirs;  // bit 2 axis + (sign > 0): the lattice directions of its boundary quads
   for (size_t q = 0; q < topo.faces.size(); ++q) {
     if (topo.face_hex[q][1] >= 0) continue;
     const auto& f = topo.faces[q];
     const Eigen::Vector3d nq = (pts[f[2]] - pts[f[0]]).cross(pts[f[3]] - pts[f[1]]);
+    const Eigen::Vector3d nl = R.transpose() * nq;
+    int axis = 0;
+    nl.cwiseAbs().maxCoeff(&axis);
     for (int k = 0; k < 4; ++k) {
       auto [it, fresh] = normal.emplace(f[k], Eigen::Vector3d::Zero());
       it->second += nq;
       ring[f[k]].push_back(f[(k + 1) % 4]);
+      dirs[f[k]] |= 1 << (2 * axis + (nl[axis] > 0));
     }
   }
   std::map<int, Eigen::Vector3d> smooth;
@@ -201,10 +207,41 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     for (int w : ring[v]) s += normal[w].normalized();
     smooth[v] = s.normalized();
   }
+  const FeatureEdges creases(surface, 45);
+  auto face_normal = [&](int f) {
+    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
+    return Eigen::Vector3d((b - a).cross(c - a).normalized());
+  };
   std::map<int, int> projected;  // core boundary vertex -> its outer vertex
+  std::map<int, char> feature_of;  // outer vertex -> 1 crease, 2 corner
   long long by_ray = 0;
   for (const auto& [v, n] : smooth) {
     projected[v] = static_cast<int>(pts.size());
+    // an edge or corner of the core: the parallelogram (box) of its rays along the quad normals
+    const int m = dirs[v];
+    const int count = __builtin_popcount(static_cast<unsigned>(m));
+    const bool opposite = (m & (m >> 1) & 0x15) != 0;
+    if (count >= 2 && !opposite) {
+      // each ray must meet a face looking back along it (a box-like side, not a curved or far
+      // part), and the completed point must be a crease (corner) of the surface
+      Eigen::Vector3d x = pts[v];
+      bool hit = true;
+      for (int b = 0; b < 6 && hit; ++b) {
+        if (!(m >> b & 1)) continue;
+        const Eigen::Vector3d d = (b & 1 ? 1.0 : -1.0) * R.col(b / 2);
+        int face = -1;
+        const double t = tree.ray_hit(pts[v], d, 4 * g.h, &face);
+        hit = t > 0 && face_normal(face).dot(d) > 0.95;
+        x += t * d;
+      }
+      Eigen::Vector3d cp;
+      const double near = count == 2 ? creases.closest(x) : creases.closest_corner(x);
+      if (hit && near <= 0.05 * g.h && std::sqrt(tree.squared_distance(x, &cp)) <= 0.05 * g.h) {
+        pts.push_back(cp);
+        feature_of[projected[v]] = count == 2 ? 1 : 2;
+        continue;
+      }
+    }
     const double t = tree.ray_hit(pts[v], n, 4 * g.h);
     Eigen::Vector3d x;
     if (t > 0) {
@@ -229,6 +266,9 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
   out.mesh = to_hex_mesh(pts, hexes);
   out.on_surface.assign(pts.size(), 0);
   for (const auto& [core_v, proj] : projected) out.on_surface[proj] = 1;
+  out.feature.assign(pts.size(), 0);
+  for (const auto& [v, kind] : feature_of) out.feature[v] = kind;
+  out.feature_vertices = static_cast<long long>(feature_of.size());
   out.h = g.h;
   if (stats) {
     const Eigen::VectorXd sj = scaled_jacobian(out.mesh);
@@ -241,6 +281,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     stats->add("padding_hexes", static_cast<double>(out.padding_hexes));
     stats->add("repaired_cells", static_cast<double>(out.repaired_cells));
     stats->add("outer_by_ray", static_cast<double>(by_ray));
+    stats->add("feature_vertices", static_cast<double>(out.feature_vertices));
   }
   return {};
 }

@@ -1,18 +1,22 @@
 #include "hexmag/optimize.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 
 #include "hexmag/aabb.h"
+#include "hexmag/features.h"
 #include "hexmag/hex_topology.h"
 #include "hexmag/quality.h"
 
 namespace hexmag {
 
-Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const OptimizeParams& p,
+Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const std::vector<char>& feature,
+                    const OptimizeParams& p,
                     HexMesh& mesh, OptimizeReport* report, StageStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (static_cast<Eigen::Index>(on_surface.size()) != mesh.V.rows())
+  if (static_cast<Eigen::Index>(on_surface.size()) != mesh.V.rows() ||
+      (!feature.empty() && static_cast<Eigen::Index>(feature.size()) != mesh.V.rows()))
     return Status::error("optimize: one surface flag per vertex expected");
   OptimizeReport r;
   Eigen::VectorXd sj = scaled_jacobian(mesh);
@@ -59,8 +63,17 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   sample_normals.topRows(nsv).rowwise().normalize();
   // Rounds: every vertex moves, the surface ones in the tangent plane of their closest surface
   // point and pulled towards their fitting targets; then those are projected back onto the surface.
-  const std::vector<char> none;
-  Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(mesh.V.rows(), 3);
+  // Feature vertices: a crease vertex slides along its crease, a corner vertex is held; one too
+  // far from any crease or corner (more than half its element size) is an ordinary one.
+  const FeatureEdges creases(surface, p.crease_angle_deg);
+  std::vector<char> kind(mesh.V.rows(), 0), held(mesh.V.rows(), 0);
+  if (!feature.empty() && !creases.empty())
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+      const Eigen::Vector3d x = mesh.V.row(v).transpose();
+      if (feature[v] == 2 && creases.closest_corner(x) <= 0.5 * hv[v]) kind[v] = held[v] = 2;
+      else if (feature[v] >= 1 && creases.closest(x) <= 0.5 * hv[v]) kind[v] = 1;
+    }
+  Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3)};
   auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
     int f = -1;
     tree.squared_distance(x, &cp, &f);
@@ -70,8 +83,20 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   auto project = [&]() {
     for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
       if (!on_surface[v]) continue;
-      Eigen::Vector3d cp;
-      normals.row(v) = closest(mesh.V.row(v).transpose(), cp).transpose();
+      const Eigen::Vector3d x = mesh.V.row(v).transpose();
+      Eigen::Vector3d cp, dir;
+      if (kind[v] == 2) {
+        creases.closest_corner(x, &cp);
+      } else if (kind[v] == 1) {
+        creases.closest(x, &cp, &dir);
+        // the two normals of the crease line
+        const Eigen::Vector3d a = std::abs(dir.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+        const Eigen::Vector3d n1 = dir.cross(a).normalized();
+        slide.n1.row(v) = n1.transpose();
+        slide.n2.row(v) = dir.cross(n1).normalized().transpose();
+      } else {
+        slide.n1.row(v) = closest(x, cp).transpose();
+      }
       mesh.V.row(v) = cp.transpose();
     }
   };
@@ -97,7 +122,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       int best = bnd(f, 0);
       for (int k = 1; k < 3; ++k)
         if ((mesh.V.row(bnd(f, k)).transpose() - cp).squaredNorm() < (mesh.V.row(best).transpose() - cp).squaredNorm()) best = bnd(f, k);
-      if (!on_surface[best] || d <= p.fit_reach * hv[best]) continue;
+      if (!on_surface[best] || kind[best] || d <= p.fit_reach * hv[best]) continue;
       sum.row(best) += x.transpose();
       count[best] += 1;
       ++r.fit_samples;
@@ -114,7 +139,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   project();
   for (int round = 0; round < p.slide_rounds; ++round) {
     if (p.fit_weight > 0) fit_targets();
-    untangle(cm, none, p.untangle, mesh.V, &normals, p.fit_weight > 0 ? &anchors : nullptr);
+    untangle(cm, held, p.untangle, mesh.V, &slide, p.fit_weight > 0 ? &anchors : nullptr);
     project();
     ++r.slide_rounds;
   }
@@ -141,6 +166,8 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("avg_sj", r.avg_sj_after);
     stats->add("slide_rounds", r.slide_rounds);
     stats->add("fit_samples", static_cast<double>(r.fit_samples));
+    stats->add("crease_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 1)));
+    stats->add("corner_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 2)));
   }
   if (r.inverted_after > 0)
     return Status::error("optimize: " + std::to_string(r.inverted_after) + " hexes stay inverted");

@@ -43,7 +43,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     st.push_back(ex);
     say("optimizing in the magnified space");
     StageStats o1("optimize magnified");
-    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, p.optimize, out.grid.mesh, nullptr, &o1);
+    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, p.optimize, out.grid.mesh, nullptr, &o1);
     st.push_back(o1);
     say("mapping back");
     StageStats mb("map back");
@@ -60,7 +60,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     st.push_back(mb);
     say("optimizing");
     StageStats o2("optimize");
-    out.optimized = optimize_hex(surface, out.grid.on_surface, p.optimize, out.mesh, nullptr, &o2);
+    out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, p.optimize, out.mesh, nullptr, &o2);
     out.core_offset = gp.core_offset;
     if (!out.optimized && a + 1 < p.core_offsets.size())
       o2.warn(out.optimized.message() + " with core offset " + std::to_string(gp.core_offset) + ": trying a thicker padding");

@@ -119,13 +119,16 @@ struct Energy {
 };
 
 // L-BFGS over the free vertices (two-loop recursion, backtracking Armijo line search).
-long long lbfgs(const Energy& energy, const std::vector<char>& locked, const Eigen::MatrixX3d* slide, int max_iter,
+long long lbfgs(const Energy& energy, const std::vector<char>& locked, const Slide* slide, int max_iter,
                 int memory, Eigen::MatrixX3d& V) {
   // the gradient restricted to the free directions: locked rows vanish, sliding rows lose their
   // normal component, so every L-BFGS direction (a combination of such gradients) keeps to them
   auto mask = [&](Eigen::MatrixX3d& g) {
     if (slide)
-      for (Eigen::Index i = 0; i < g.rows(); ++i) g.row(i) -= g.row(i).dot(slide->row(i)) * slide->row(i);
+      for (Eigen::Index i = 0; i < g.rows(); ++i) {
+        g.row(i) -= g.row(i).dot(slide->n1.row(i)) * slide->n1.row(i);
+        g.row(i) -= g.row(i).dot(slide->n2.row(i)) * slide->n2.row(i);
+      }
     if (locked.empty()) return;
     for (Eigen::Index i = 0; i < g.rows(); ++i)
       if (locked[i]) g.row(i).setZero();
@@ -195,7 +198,7 @@ Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d
 }
 
 UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& o,
-                        Eigen::MatrixX3d& V, const Eigen::MatrixX3d* slide, const Anchors* anchors) {
+                        Eigen::MatrixX3d& V, const Slide* slide, const Anchors* anchors) {
   UntangleReport r;
   const Eigen::Index nc = cm.corners.rows();
   std::vector<char> active(nc, 1);

@@ -49,7 +49,7 @@ TEST(ExtractGrid, SphereGivesAManifoldMeshWithItsSurfaceOnTheSphere) {
   // then the optimizer leaves no inverted element, and a usable minimum
   HexMesh m = g.mesh;
   OptimizeReport r;
-  const Status o = optimize_hex(s, g.on_surface, OptimizeParams{}, m, &r);
+  const Status o = optimize_hex(s, g.on_surface, g.feature, OptimizeParams{}, m, &r);
   EXPECT_TRUE(o.ok()) << o.message();
   EXPECT_EQ(r.inverted_after, 0);
   EXPECT_GT(r.min_sj_after, 0.3);

@@ -26,7 +26,13 @@ struct GridHexMesh {
   HexMesh mesh;                ///< core hexes first, then the padding layer
   long long core_hexes = 0, padding_hexes = 0;
   std::vector<char> on_surface;  ///< #V: the vertex was projected onto the surface
+  /// #V: 1 the vertex was put on a crease of the surface, 2 on a corner (0 otherwise).  A core
+  /// vertex on an edge (corner) of the core, whose rays along its two (three) quad normals meet
+  /// the surface at points completing a parallelogram (box) that lies on the surface, goes to
+  /// that point: the padding then follows box-like edges instead of cutting them.
+  std::vector<char> feature;
   double h = 0;
+  long long feature_vertices = 0;  ///< outer vertices put on creases and corners
   long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
 };
 

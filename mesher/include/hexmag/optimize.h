@@ -22,6 +22,7 @@ struct OptimizeParams {
   /// thin parts the padding did not reach.  0 turns the pull off (pure sliding).
   double fit_weight = 0.0;
   double fit_reach = 0.05;
+  double crease_angle_deg = 45;  ///< dihedral angle above which a surface edge is a crease
   UntangleOptions untangle = [] {
     UntangleOptions o;
     o.stop_when_untangled = false;  // go on improving the shapes
@@ -42,9 +43,12 @@ struct OptimizeReport {
 /// Optimize the vertex positions of a hex mesh.
 /// @param[in]     surface     the surface the on_surface vertices stay on
 /// @param[in]     on_surface  #V flags
+/// @param[in]     feature     empty, or #V: 1 the vertex stays on a crease of the surface (it
+///                            slides along it), 2 on a corner (it is held there)
 /// @param[in,out] mesh        #V x 3 positions are changed, #H x 8 kept
 /// @return error if an element stays inverted
-Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const OptimizeParams& params,
+Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const std::vector<char>& feature,
+                    const OptimizeParams& params,
                     HexMesh& mesh, OptimizeReport* report = nullptr, StageStats* stats = nullptr);
 
 }  // namespace hexmag

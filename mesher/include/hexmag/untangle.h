@@ -56,6 +56,12 @@ struct UntangleReport {
   long long inner = 0;  ///< L-BFGS iterations in all
 };
 
+/// Vertices that may only move in a plane (n1: its normal) or along a line (n1 and n2: two
+/// orthogonal normals of the line); zero rows leave a direction free.
+struct Slide {
+  Eigen::MatrixX3d n1, n2;  ///< #V x 3 unit vectors (or zero)
+};
+
 /// An optional fitting term added to the energy: sum_v weight[v] |x_v - target.row(v)|^2 (a
 /// penalty pulling chosen vertices towards target positions, e.g. a surface to fit).
 struct Anchors {
@@ -66,10 +72,9 @@ struct Anchors {
 /// Minimize the energy over the positions of the vertices not locked.
 /// @param[in]     locked  #V flags (1: the vertex does not move); empty: none locked
 /// @param[in,out] V       #V x 3 positions
-/// @param[in]     slide   nullptr, or #V x 3: a unit normal for each vertex that may only move in
-///                        the plane orthogonal to it (its tangent plane), zero rows for the others
+/// @param[in]     slide   nullptr, or the directions each vertex may not move along
 /// @param[in]     anchors nullptr, or the fitting term
 UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, const UntangleOptions& options,
-                        Eigen::MatrixX3d& V, const Eigen::MatrixX3d* slide = nullptr, const Anchors* anchors = nullptr);
+                        Eigen::MatrixX3d& V, const Slide* slide = nullptr, const Anchors* anchors = nullptr);
 
 }  // namespace hexmag
