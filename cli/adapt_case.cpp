@@ -68,6 +68,7 @@ Status load_adapt_case(const std::string& path, const std::string& data_dir, Ada
     StageStats seg("segment");
     if (!(s = segment_surface(c.input, sp, c.seg, &seg))) return bad(s.message());
     if (!(s = select_rois("none", {}, sp, c.seg))) return bad(s.message());
+    c.segment = sp;
     stages.push_back(seg);
     // material and analysis
     if (c.j.contains("material")) {
@@ -215,23 +216,29 @@ Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_ori
 }
 
 Status write_loglog_svg(const std::string& path, const std::string& title, const std::string& xlabel,
-                        const std::string& ylabel, const std::vector<PlotSeries>& series) {
+                        const std::string& ylabel, const std::vector<PlotSeries>& series, bool log_x) {
+  auto lx = [&](double x) { return log_x ? std::log10(x) : x; };
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const auto& s : series)
     for (size_t i = 0; i < s.x.size(); ++i)
       if (s.x[i] > 0 && s.y[i] > 0) {
-        x0 = std::min(x0, std::log10(s.x[i]));
-        x1 = std::max(x1, std::log10(s.x[i]));
+        x0 = std::min(x0, lx(s.x[i]));
+        x1 = std::max(x1, lx(s.x[i]));
         y0 = std::min(y0, std::log10(s.y[i]));
         y1 = std::max(y1, std::log10(s.y[i]));
       }
   if (x0 > x1) return Status::error(path + ": nothing positive to plot");
-  x0 = std::floor(x0 * 4) / 4;
-  x1 = std::ceil(x1 * 4) / 4 + (x1 == x0 ? 0.25 : 0);
+  if (log_x) {
+    x0 = std::floor(x0 * 4) / 4;
+    x1 = std::ceil(x1 * 4) / 4 + (x1 == x0 ? 0.25 : 0);
+  } else {
+    x0 -= 0.5;
+    x1 += 0.5;
+  }
   y0 = std::floor(y0 * 4) / 4;
   y1 = std::ceil(y1 * 4) / 4 + (y1 == y0 ? 0.25 : 0);
   const double W = 640, H = 440, L = 80, R = 20, T = 40, B = 60;
-  auto px = [&](double x) { return L + (std::log10(x) - x0) / (x1 - x0) * (W - L - R); };
+  auto px = [&](double x) { return L + (lx(x) - x0) / (x1 - x0) * (W - L - R); };
   auto py = [&](double y) { return H - B - (std::log10(y) - y0) / (y1 - y0) * (H - T - B); };
   std::ofstream o(path);
   if (!o) return Status::error(path + ": cannot open file for writing");
@@ -241,7 +248,14 @@ Status write_loglog_svg(const std::string& path, const std::string& title, const
   std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"24\" text-anchor=\"middle\" font-size=\"14\">%s</text>\n", W / 2, title.c_str());
   o << buf;
   // grid lines at 1, 2, 5 times the powers of ten
-  for (int axis = 0; axis < 2; ++axis) {
+  if (!log_x)
+    for (int k = static_cast<int>(std::ceil(x0)); k <= static_cast<int>(std::floor(x1)); ++k) {
+      std::snprintf(buf, sizeof buf,
+                    "<line x1=\"%.1f\" y1=\"%g\" x2=\"%.1f\" y2=\"%g\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%g\" text-anchor=\"middle\">%d</text>\n",
+                    px(k), T, px(k), H - B, px(k), H - B + 16, k);
+      o << buf;
+    }
+  for (int axis = log_x ? 0 : 1; axis < 2; ++axis) {
     const double lo = axis == 0 ? x0 : y0, hi = axis == 0 ? x1 : y1;
     for (int e = static_cast<int>(std::floor(lo)); e <= static_cast<int>(std::ceil(hi)); ++e)
       for (double m : {1.0, 2.0, 5.0}) {

@@ -19,6 +19,7 @@ struct AdaptCase {
   nlohmann::json j;
   TriMesh input;       ///< the model's surface, checked
   Segmentation seg;    ///< its working surface (remeshed), no ROIs
+  SegmentParams segment;  ///< how it was segmented (for automatic ROIs)
   PipelineParams pipeline;
   fem::Material material;
   std::string analysis = "static";  ///< "static" (supports and loads) or "modal" (free body)
@@ -58,6 +59,6 @@ struct PlotSeries {
   std::vector<double> x, y;
 };
 Status write_loglog_svg(const std::string& path, const std::string& title, const std::string& xlabel,
-                        const std::string& ylabel, const std::vector<PlotSeries>& series);
+                        const std::string& ylabel, const std::vector<PlotSeries>& series, bool log_x = true);
 
 }  // namespace hexmag::cli

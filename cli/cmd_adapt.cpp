@@ -132,6 +132,7 @@ int cmd_adapt(int argc, char** argv) {
   std::printf("\n  %-9s %4s %8s %9s %12s %14s %7s %7s %6s %7s\n", "kind", "it", "hexes", "dofs", "rel_error", "qoi", "min_sj",
               "avg_sj", "scale", "sec");
   std::vector<Row> rows;
+  std::vector<std::string> skipped;
   std::string stop_reason;
   // adaptive loop
   TetMesh tets;  // the working surface's tet mesh: every scale field lives on it
@@ -140,25 +141,27 @@ int cmd_adapt(int argc, char** argv) {
     const double t0 = now_seconds();
     std::fprintf(stderr, "hexmag adapt: adaptive mesh %d (%lld hexes)...\n", it, budgets[it]);
     PipelineResult res;
-    Status m = mesh_case(c, budgets[it], it == 0 ? nullptr : &tets, tet_scale, res, stages);
-    // a field the deformation cannot follow is halved (its factor - 1) up to three times
-    for (int retry = 0; !m && it > 0 && retry < 3; ++retry) {
-      std::fprintf(stderr, "hexmag adapt: %s; halving the factors\n", m.message().c_str());
-      tet_scale = (tet_scale.array() - 1) * 0.5 + 1;
-      m = mesh_case(c, budgets[it], &tets, tet_scale, res, stages);
-    }
-    if (!m) {
-      if (it == 0) return fail(Status::error(case_path + ": the first mesh failed: " + m.message()));
-      stop_reason = "meshing iteration " + std::to_string(it) + " failed: " + m.message();
-      break;
-    }
-    if (it == 0) tets = res.vm.original;
     Row r;
     r.kind = "adaptive";
     r.iteration = it;
     r.target = budgets[it];
+    // A field the deformation cannot follow (an element left inverted, or one whose Jacobian
+    // turns negative inside) is halved (its factor - 1), up to three times.
+    Status m;
+    for (int attempt = 0;; ++attempt) {
+      m = mesh_case(c, budgets[it], it == 0 ? nullptr : &tets, tet_scale, res, stages);
+      if (m) m = analyse(c, res.mesh, false, r.a, stages);
+      if (m || it == 0 || attempt == 3) break;
+      std::fprintf(stderr, "hexmag adapt: %s; halving the factors\n", m.message().c_str());
+      tet_scale = (tet_scale.array() - 1) * 0.5 + 1;
+    }
+    if (!m) {
+      if (it == 0) return fail(Status::error(case_path + ": the first mesh: " + m.message()));
+      stop_reason = "iteration " + std::to_string(it) + " failed: " + m.message();
+      break;
+    }
+    if (it == 0) tets = res.vm.original;
     r.max_scale = tet_scale.size() ? tet_scale.maxCoeff() : 1.0;
-    if (!(s = analyse(c, res.mesh, false, r.a, stages))) return fail(Status::error(case_path + ": iteration " + std::to_string(it) + ": " + s.message()));
     r.seconds = seconds_since(t0);
     rows.push_back(r);
     print_row(r);
@@ -181,19 +184,26 @@ int cmd_adapt(int argc, char** argv) {
     const double t0 = now_seconds();
     std::fprintf(stderr, "hexmag adapt: uniform mesh %zu (%lld hexes)...\n", k, uniform[k]);
     PipelineResult res;
-    Status m = mesh_case(c, uniform[k], nullptr, {}, res, stages);
-    if (!m) return fail(Status::error(case_path + ": uniform mesh of " + std::to_string(uniform[k]) + " hexes: " + m.message()));
     Row r;
     r.kind = "uniform";
     r.iteration = static_cast<int>(k);
     r.target = uniform[k];
-    if (!(s = analyse(c, res.mesh, false, r.a, stages))) return fail(Status::error(case_path + ": uniform level " + std::to_string(k) + ": " + s.message()));
+    // a level that cannot be meshed or analysed is reported and skipped
+    Status m = mesh_case(c, uniform[k], nullptr, {}, res, stages);
+    if (m) m = analyse(c, res.mesh, false, r.a, stages);
+    if (!m) {
+      const std::string why = "uniform level " + std::to_string(k) + " (" + std::to_string(uniform[k]) + " hexes) skipped: " + m.message();
+      std::fprintf(stderr, "hexmag adapt: warning: %s\n", why.c_str());
+      skipped.push_back(why);
+      continue;
+    }
     r.seconds = seconds_since(t0);
     rows.push_back(r);
     print_row(r);
     if (!(s = write_iteration(dir + "/uniform_" + std::to_string(k) + ".vtu", res.mesh, r.a, {}))) return fail(s);
   }
   std::printf("  stop: %s\n", stop_reason.c_str());
+  for (const auto& w : skipped) std::printf("  %s\n", w.c_str());
   // the measure: dofs the adaptive loop needs to reach the finest uniform error
   const Row* finest = nullptr;
   for (const auto& r : rows)
@@ -234,7 +244,7 @@ int cmd_adapt(int argc, char** argv) {
   for (const auto& r : rows) rj.push_back(row_json(r));
   const std::string qoi_name = rows.empty() ? "" : rows.front().a.qoi_name;
   nlohmann::json j{{"case", case_path}, {"name", c.name}, {"analysis", c.analysis}, {"qoi", qoi_name},
-                   {"stop_reason", stop_reason}, {"rows", rj}, {"summary", summary}, {"stages", to_json(stages)}};
+                   {"stop_reason", stop_reason}, {"skipped", skipped}, {"rows", rj}, {"summary", summary}, {"stages", to_json(stages)}};
   if (!(s = write_json(dir + "/convergence.json", j))) return fail(s);
   std::vector<PlotSeries> series(2);
   series[0] = {"adaptive (magnification by the error)", "#c0392b", {}, {}};

@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"modal", hexmag::cli::cmd_modal, "modal analysis of a hex mesh: eigenvalues of K and of (K, M), mode shapes"},
     {"solve", hexmag::cli::cmd_solve, "static linear elasticity on a hex mesh from a JSON load case"},
     {"adapt", hexmag::cli::cmd_adapt, "error-driven adaptive loop (mesh, solve, estimate, magnify) beside uniform refinement"},
+    {"compare", hexmag::cli::cmd_compare, "uniform against adaptive mesh at the same hex count: quality and FEM against a fine reference"},
     {"shape", hexmag::cli::cmd_shape, "write a generated surface (plate with a hole, L-bracket, notched beam, ...)"},
 };
 

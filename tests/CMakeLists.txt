@@ -50,3 +50,5 @@ hexmag_test(test_extract_grid unit mesher/test_extract_grid.cpp LIBS hexmag_mesh
 hexmag_test(test_cli_mesh case cli/test_cli_mesh.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_mesh hexmag)
 hexmag_test(test_estimator unit adapt/test_estimator.cpp LIBS hexmag_adapt)
+hexmag_test(test_cli_adapt case cli/test_cli_adapt.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_adapt hexmag)

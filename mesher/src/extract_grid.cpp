@@ -222,8 +222,9 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     const int count = __builtin_popcount(static_cast<unsigned>(m));
     const bool opposite = (m & (m >> 1) & 0x15) != 0;
     if (count >= 2 && !opposite) {
-      // each ray must meet a face looking back along it (a box-like side, not a curved or far
-      // part), and the completed point must be a crease (corner) of the surface
+      // each ray must meet a face looking back along it (within 37 degrees: a box-like side, not
+      // a curved or far part), and the completed point must lie within h/4 of a crease
+      // (corner) of the surface, where it goes
       Eigen::Vector3d x = pts[v];
       bool hit = true;
       for (int b = 0; b < 6 && hit; ++b) {
@@ -231,12 +232,12 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
         const Eigen::Vector3d d = (b & 1 ? 1.0 : -1.0) * R.col(b / 2);
         int face = -1;
         const double t = tree.ray_hit(pts[v], d, 4 * g.h, &face);
-        hit = t > 0 && face_normal(face).dot(d) > 0.95;
+        hit = t > 0 && face_normal(face).dot(d) > 0.8;
         x += t * d;
       }
       Eigen::Vector3d cp;
-      const double near = count == 2 ? creases.closest(x) : creases.closest_corner(x);
-      if (hit && near <= 0.05 * g.h && std::sqrt(tree.squared_distance(x, &cp)) <= 0.05 * g.h) {
+      const double near = count == 2 ? creases.closest(x, &cp) : creases.closest_corner(x, &cp);
+      if (hit && near <= 0.25 * g.h) {
         pts.push_back(cp);
         feature_of[projected[v]] = count == 2 ? 1 : 2;
         continue;
