@@ -4,10 +4,12 @@
 
 #include "hexmag/aabb.h"
 #include "hexmag/extract_grid.h"
+#include "hexmag/features.h"
 #include "hexmag/optimize.h"
 #include "hexmag/quality.h"
 #include "hexmag/shapes.h"
 #include "hexmag/tetrahedralize.h"
+#include "test_util.h"
 
 using namespace hexmag;
 
@@ -68,4 +70,41 @@ TEST(ExtractGrid, TooLargeAnElementIsAnError) {
   const Status status = extract_grid(t, s, p, g);
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find("element size"), std::string::npos) << status.message();
+}
+
+TEST(FeatureEdges, BoxHasTwelveCreasesAndEightCorners) {
+  const TriMesh b = test::box_surface(2, 1, 1);
+  const FeatureEdges fe(b, 45);
+  EXPECT_GE(fe.creases(), 12);  // each box edge, in one or more segments
+  EXPECT_EQ(fe.corners(), 8);
+  Eigen::Vector3d cp, dir;
+  EXPECT_NEAR(fe.closest(Eigen::Vector3d(1, -0.5, -0.5), &cp, &dir), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR((cp - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(std::abs(dir.x()), 1, 1e-12);
+  EXPECT_NEAR(fe.closest_corner(Eigen::Vector3d(2.1, 1.1, 1.1), &cp), std::sqrt(0.03), 1e-12);
+  EXPECT_EQ(FeatureEdges(uv_sphere(1, 32), 45).creases(), 0) << "a smooth surface has none";
+}
+
+TEST(ExtractGrid, AxisAlignedBoxKeepsItsEdgesAndCorners) {
+  // the grid along x, y, z: the padding puts vertices on the box's creases and corners, and the
+  // optimizer keeps them there, so the hex boundary is the box itself
+  const TriMesh b = test::box_surface(2, 1, 1);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(b, TetParams{}, t).ok());
+  GridParams p;
+  p.target_hexes = 1500;
+  p.principal_axes = false;
+  GridHexMesh g;
+  ASSERT_TRUE(extract_grid(t, b, p, g).ok());
+  EXPECT_GT(g.feature_vertices, 40);
+  HexMesh m = g.mesh;
+  OptimizeReport r;
+  ASSERT_TRUE(optimize_hex(b, g.on_surface, g.feature, OptimizeParams{}, m, &r).ok());
+  EXPECT_GT(r.min_sj_after, 0.5);
+  QualityReport q;
+  ASSERT_TRUE(quality_report(m, &b, QualityParams{}, q).ok());
+  EXPECT_NEAR(q.volume, 2.0, 1e-6) << "no edge or corner is cut";
+  EXPECT_LT(q.hausdorff_permille, 1e-3);
+  for (const auto& c : {Eigen::RowVector3d(0, 0, 0), Eigen::RowVector3d(2, 1, 1), Eigen::RowVector3d(2, 0, 1)})
+    EXPECT_LT((m.V.rowwise() - c).rowwise().norm().minCoeff(), 1e-9) << "corner " << c;
 }

@@ -119,3 +119,34 @@ TEST(MagnifyVolume, AnisotropicStretchesAlongThePrincipalDirectionOnly) {
   EXPECT_NEAR(V1.col(2).maxCoeff() - kZ0, 3 * kL, 0.15 * 3 * kL);
   EXPECT_NEAR(vm.rois[0].volume_after / vm.rois[0].volume_before, 3.0, 0.15 * 3.0);
 }
+
+TEST(MagnifyByScale, ConstantFieldIsAScalingAndALocalFieldGrowsItsRegion) {
+  const TriMesh s = uv_sphere(1.0, 24);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  const double v0 = tet_volumes(t).sum();
+  {
+    VolumeMagnification vm;
+    const Status st = magnify_by_scale(t, s.F, s.V.rows(), Eigen::VectorXd::Constant(t.T.rows(), 2.0), ScaleFieldParams{}, vm);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_NEAR(tet_volumes(vm.deformed).sum(), 8 * v0, 1e-3 * v0) << "a constant 2 scales volumes by 8";
+    const Eigen::VectorXd ratio = tet_volumes(vm.deformed).cwiseQuotient(tet_volumes(t));
+    EXPECT_NEAR(ratio.minCoeff(), 8, 0.01);
+    EXPECT_NEAR(ratio.maxCoeff(), 8, 0.01);
+  }
+  // factor 2 for x > 0.3, 1 elsewhere: the tets there grow most, none inverts
+  Eigen::VectorXd f(t.T.rows());
+  for (Eigen::Index k = 0; k < t.T.rows(); ++k) f[k] = tet_centroid(t, k).x() > 0.3 ? 2.0 : 1.0;
+  VolumeMagnification vm;
+  ASSERT_TRUE(magnify_by_scale(t, s.F, s.V.rows(), f, ScaleFieldParams{}, vm).ok());
+  EXPECT_EQ(vm.inverted_tets, 0);
+  EXPECT_EQ(vm.self_intersections, 0);
+  const Eigen::VectorXd ratio = tet_volumes(vm.deformed).cwiseQuotient(tet_volumes(t));
+  double in = 0, out = 0, nin = 0, nout = 0;
+  for (Eigen::Index k = 0; k < t.T.rows(); ++k) {
+    const double x = tet_centroid(t, k).x();
+    if (x > 0.6) in += ratio[k], nin += 1;
+    if (x < -0.3) out += ratio[k], nout += 1;
+  }
+  EXPECT_GT(in / nin, 2.5 * (out / nout)) << "magnified where the field asks";
+}
