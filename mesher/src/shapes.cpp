@@ -9,6 +9,15 @@
 namespace hexmag {
 namespace {
 
+TriMesh to_trimesh(const std::vector<Eigen::Vector3d>& V, const std::vector<Eigen::Vector3i>& F) {
+  TriMesh m;
+  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  for (size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
+  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i].transpose();
+  return m;
+}
+
 // Surface of revolution about z from a profile (rho_i, z_i), i = 0..n-1, with rho_0 = rho_{n-1}
 // = 0 (the poles), `segments` around.  Profile runs from the top pole to the bottom pole, which
 // makes the faces outward.
@@ -36,12 +45,7 @@ TriMesh revolve(const std::vector<double>& rho, const std::vector<double>& z, in
       F.emplace_back(at(i, k), at(i + 1, k + 1), at(i, k + 1));
     }
   for (int k = 0; k < segments; ++k) F.emplace_back(bottom, at(n - 2, k + 1), at(n - 2, k));
-  TriMesh m;
-  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  for (size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
-  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i].transpose();
-  return m;
+  return to_trimesh(V, F);
 }
 
 // A prism over a planar region that is swept by rays from a centre: ray i runs from inner[i]
@@ -87,12 +91,7 @@ TriMesh swept_prism(const std::vector<Eigen::Vector2d>& inner, const std::vector
         quad(vertex(0, r, k), vertex(0, r + 1, k), vertex(0, r + 1, k + 1), vertex(0, r, k + 1));
         quad(vertex(n - 1, r, k), vertex(n - 1, r, k + 1), vertex(n - 1, r + 1, k + 1), vertex(n - 1, r + 1, k));
       }
-  TriMesh m;
-  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  for (size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
-  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i].transpose();
-  return m;
+  return to_trimesh(V, F);
 }
 
 // Points along a polyline, every segment cut into pieces of at most `spacing`; the corners are
