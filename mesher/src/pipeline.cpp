@@ -43,7 +43,17 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     st.push_back(ex);
     say("optimizing in the magnified space");
     StageStats o1("optimize magnified");
-    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, p.optimize, out.grid.mesh, nullptr, &o1);
+    OptimizeReport r1;
+    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, p.optimize, out.grid.mesh, &r1, &o1);
+    // Inverted hexes the magnified-space optimizer leaves have not been untangled in the original
+    // space either (elephant at core offset 0.1: 204 left after 77 s of both), so a thicker
+    // padding is tried at once.
+    if (r1.inverted_after > 0 && a + 1 < p.core_offsets.size()) {
+      o1.warn(std::to_string(r1.inverted_after) + " hexes stay inverted in the magnified space with core offset " +
+              std::to_string(gp.core_offset) + ": trying a thicker padding");
+      st.push_back(o1);
+      continue;
+    }
     st.push_back(o1);
     say("mapping back");
     StageStats mb("map back");
