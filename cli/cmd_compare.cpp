@@ -93,7 +93,12 @@ int cmd_compare(int argc, char** argv) {
   for (int attempt = 0; attempt < 5; ++attempt) {
     std::fprintf(stderr, "hexmag compare: uniform mesh (%lld hexes asked, %lld wanted)...\n", t, n);
     PipelineResult r;
-    if (!(s = mesh_case(c, t, nullptr, {}, r, stages))) return fail(Status::error(case_path + ": uniform mesh: " + s.message()));
+    if (!(s = mesh_case(c, t, nullptr, {}, r, stages))) {
+      // a target whose mesh keeps an inverted hex: a slightly different one usually does not
+      std::fprintf(stderr, "hexmag compare: %s; trying 3%% more hexes\n", s.message().c_str());
+      t = std::llround(1.03 * static_cast<double>(t));
+      continue;
+    }
     const long long diff = std::llabs(r.mesh.H.rows() - n);
     if (best_diff < 0 || diff < best_diff) {
       best_diff = diff;
@@ -102,6 +107,7 @@ int cmd_compare(int argc, char** argv) {
     if (diff <= 0.02 * n) break;
     t = std::max<long long>(100, std::llround(static_cast<double>(t) * n / r.mesh.H.rows()));
   }
+  if (best_diff < 0) return fail(Status::error(case_path + ": no uniform mesh without inverted hexes near " + std::to_string(n) + " hexes"));
   un.res = best;
   if (best_diff > 0.02 * n)
     std::fprintf(stderr, "hexmag compare: warning: the uniform mesh has %lld hexes against %lld (more than 2%% apart)\n",

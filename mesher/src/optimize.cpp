@@ -146,6 +146,17 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // last: the interior settles with the surface where it is
   untangle(cm, on_surface, p.untangle, mesh.V);
   sj = scaled_jacobian(mesh);
+  // Hexes still inverted: the projections onto the surface fold them (bunny00 at core offset
+  // 0.35: one hex, min SJ -0.04, through every round).  One more untangling lets the surface
+  // vertices slide in their tangent planes without the projection that follows, trading a
+  // little of the fit for a valid mesh.
+  if ((sj.array() <= 0).count() > 0) {
+    UntangleOptions fix = p.untangle;
+    fix.stop_when_untangled = true;
+    untangle(cm, held, fix, mesh.V, &slide);
+    sj = scaled_jacobian(mesh);
+    ++r.unprojected_rounds;
+  }
   // never hand back something worse than what came in
   const long long inv = (sj.array() <= 0).count();
   if (inv > r.inverted_before || (inv == r.inverted_before && sj.minCoeff() < r.min_sj_before)) {
@@ -166,6 +177,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("avg_sj", r.avg_sj_after);
     stats->add("slide_rounds", r.slide_rounds);
     stats->add("fit_samples", static_cast<double>(r.fit_samples));
+    stats->add("unprojected_rounds", r.unprojected_rounds);
     stats->add("crease_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 1)));
     stats->add("corner_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 2)));
   }

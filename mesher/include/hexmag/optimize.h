@@ -36,6 +36,7 @@ struct OptimizeReport {
   long long inverted_before = 0, inverted_after = 0;  ///< elements with scaled Jacobian <= 0
   double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
   int slide_rounds = 0;  ///< sliding rounds kept
+  int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
   long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
   bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
 };
