@@ -22,22 +22,46 @@ Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta,
     const double h = std::cbrt(vol[e]);
     g[e] = std::pow(eta[e] * eta[e] / (vol[e] * h * h) + 1e-300, 0.2);
   }
-  // the reference: the factor 1 goes to the unmagnified_volume fraction with the smallest g
+  // The constant: s_e = clamp(g_e / ref, 1, max_scale) for the ref that minimizes the predicted
+  // error of the next mesh at the same hex count.  With error density a_e = eta_e^2 / (V_e h_e^2)
+  // (energy error ~ h^2 per unit volume), the next sizes are h_e' = H / s_e, where the uniform
+  // size of the magnified volume is H ~ (sum V_e s_e^3)^(1/3) for a fixed count; so the error is
+  //   E(ref) ~ (sum V_e s_e^3)^(2/3) * sum a_e V_e / s_e^2,
+  // which charges every magnification its cost in hexes.  Candidates: g at every 2% of volume.
   std::vector<Eigen::Index> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return g[a] < g[b] || (g[a] == g[b] && a < b); });
   const double total = vol.sum();
-  double acc = 0, ref = n > 0 ? g[order.back()] : 1;
+  std::vector<double> candidates;
+  double acc = 0, next = 0;
   for (Eigen::Index i : order) {
     acc += vol[i];
-    if (acc >= p.unmagnified_volume * total) {
-      ref = g[i];
-      break;
+    if (acc >= next * total) {
+      candidates.push_back(g[i]);
+      next += 0.02;
     }
   }
-  Eigen::VectorXd s(n);
-  for (Eigen::Index e = 0; e < n; ++e) s[e] = std::clamp(ref > 0 ? g[e] / ref : 1.0, 1.0, p.max_scale);
-  return s;
+  auto field = [&](double ref) {
+    Eigen::VectorXd s(n);
+    for (Eigen::Index e = 0; e < n; ++e) s[e] = std::clamp(ref > 0 ? g[e] / ref : 1.0, 1.0, p.max_scale);
+    return s;
+  };
+  double best_ref = candidates.empty() ? 1 : candidates.back(), best_e = 1e300;
+  for (double ref : candidates) {
+    const Eigen::VectorXd s = field(ref);
+    double cost = 0, err = 0;
+    for (Eigen::Index e = 0; e < n; ++e) {
+      const double h2 = std::cbrt(vol[e]) * std::cbrt(vol[e]);
+      cost += vol[e] * s[e] * s[e] * s[e];
+      err += eta[e] * eta[e] / h2 / (s[e] * s[e]);
+    }
+    const double predicted = std::cbrt(cost * cost) * err;
+    if (predicted < best_e) {
+      best_e = predicted;
+      best_ref = ref;
+    }
+  }
+  return field(best_ref);
 }
 
 TetMesh hex_to_tets(const HexMesh& mesh) {

@@ -90,8 +90,11 @@ TEST(Sizing, FactorsAreLargestWhereTheErrorIsAndStayInRange) {
   EXPECT_GE(s.minCoeff(), 1.0);
   EXPECT_LE(s.maxCoeff(), p.max_scale);
   EXPECT_GT(s.maxCoeff(), 1.5);
-  // half the volume (the smallest errors) stays at factor 1
-  EXPECT_NEAR(static_cast<double>((s.array() == 1.0).count()) / s.size(), 0.5, 0.05);
+  EXPECT_EQ(s.minCoeff(), 1.0) << "where the error is smallest nothing is magnified";
+  // an error that is already equidistributed (eta_e^2 ~ V_e h_e^2 everywhere) asks for nothing
+  const Eigen::VectorXd flat = hex_scale_field(m, Eigen::VectorXd::Constant(m.H.rows(), 0.01), p);
+  EXPECT_EQ(flat.minCoeff(), 1.0);
+  EXPECT_NEAR(flat.maxCoeff(), 1.0, 1e-9);
   // on a tet mesh of the same cube: the factor follows and respects the gradation
   TetMesh t;
   ASSERT_TRUE(tetrahedralize(test::box_surface(), TetParams{}, t).ok());

@@ -5,9 +5,9 @@
 /// (every element of the next mesh with the same error) asks for sizes
 ///   h_new ~ (eta_e^2 / (V_e h_e^2))^(-1/5),
 /// which, relative to the uniform size of the magnified volume, is the magnification factor
-/// s = h_uniform / h_new >= 1.  The hex budget fixes h_uniform; the field only has to be right up
-/// to a constant, which is chosen so that half the volume (the part with the smallest errors)
-/// is not magnified.
+/// s = h_uniform / h_new >= 1.  The hex budget fixes h_uniform; the field is right up to a
+/// constant, chosen to minimize the predicted error of the next mesh of the same hex count (the
+/// magnified volume, and so h_uniform, grows with the factors).
 #include <Eigen/Core>
 
 #include "hexmag/types.h"
@@ -18,8 +18,6 @@ struct SizingParams {
   double max_scale = 3.0;  ///< largest factor (the deformation cannot hold much more)
   double gradation = 1.3;  ///< largest ratio between the factors of face-adjacent tets
   int smoothing = 3;       ///< Jacobi smoothing sweeps of the tet field (before the gradation bound)
-  /// Fraction of the volume (by the smallest errors) left unmagnified: the normalization.
-  double unmagnified_volume = 0.5;
 };
 
 /// Factor per hex, >= 1 and <= max_scale.
