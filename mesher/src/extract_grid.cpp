@@ -158,6 +158,44 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     if (round + 1 >= p.max_repair_rounds)
       return Status::error("grid extraction: the core could not be made manifold in " + std::to_string(p.max_repair_rounds) + " rounds");
   }
+  // Only the largest face-connected part of the core is kept: a thin part (a tusk, a tail) can
+  // leave a few cells cut off from the rest, which padding turns into a floating blob (elephant
+  // at 5,600 hexes: blocks of 51 and 7 hexes, each adding six rigid modes to the free body).
+  {
+    std::vector<int> comp(g.cells(), -1);
+    std::vector<long long> size;
+    for (long long c0 = 0; c0 < g.cells(); ++c0) {
+      if (!core[c0] || comp[c0] >= 0) continue;
+      const int id = static_cast<int>(size.size());
+      size.push_back(0);
+      std::vector<long long> stack{c0};
+      comp[c0] = id;
+      while (!stack.empty()) {
+        const long long c = stack.back();
+        stack.pop_back();
+        ++size[id];
+        const int i = static_cast<int>(c % g.n[0]), j = static_cast<int>(c / g.n[0] % g.n[1]),
+                  k = static_cast<int>(c / (static_cast<long long>(g.n[0]) * g.n[1]));
+        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+        for (const auto& q : nb) {
+          if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= g.n[0] || q[1] >= g.n[1] || q[2] >= g.n[2]) continue;
+          const long long d = g.cell(q[0], q[1], q[2]);
+          if (core[d] && comp[d] < 0) {
+            comp[d] = id;
+            stack.push_back(d);
+          }
+        }
+      }
+    }
+    if (size.size() > 1) {
+      const int keep = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+      for (long long c = 0; c < g.cells(); ++c)
+        if (core[c] && comp[c] != keep) {
+          core[c] = 0;
+          ++out.detached_cells;
+        }
+    }
+  }
   // core hexes on the lattice vertices they use
   std::unordered_map<long long, int> vid;
   std::vector<Eigen::Vector3d> pts;
@@ -282,6 +320,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     stats->add("padding_hexes", static_cast<double>(out.padding_hexes));
     stats->add("repaired_cells", static_cast<double>(out.repaired_cells));
     stats->add("outer_by_ray", static_cast<double>(by_ray));
+    stats->add("detached_cells", static_cast<double>(out.detached_cells));
     stats->add("feature_vertices", static_cast<double>(out.feature_vertices));
   }
   return {};

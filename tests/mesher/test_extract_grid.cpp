@@ -108,3 +108,22 @@ TEST(ExtractGrid, AxisAlignedBoxKeepsItsEdgesAndCorners) {
   for (const auto& c : {Eigen::RowVector3d(0, 0, 0), Eigen::RowVector3d(2, 1, 1), Eigen::RowVector3d(2, 0, 1)})
     EXPECT_LT((m.V.rowwise() - c).rowwise().norm().minCoeff(), 1e-9) << "corner " << c;
 }
+
+TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
+  // a unit sphere and, apart from it, a small one that holds only a few grid cells: those would
+  // be a floating block of hexes (six more rigid modes), so they are dropped
+  const TriMesh a = uv_sphere(1.0, 32), b0 = uv_sphere(0.25, 16);
+  TriMesh s;
+  s.V.resize(a.V.rows() + b0.V.rows(), 3);
+  s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(2.0, 0, 0));
+  s.F.resize(a.F.rows() + b0.F.rows(), 3);
+  s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.target_hexes = 1500;
+  GridHexMesh g;
+  ASSERT_TRUE(extract_grid(t, s, p, g).ok());
+  EXPECT_GT(g.detached_cells, 0);
+  for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) EXPECT_LT(g.mesh.V(v, 0), 1.5) << "nothing of the small sphere";
+}

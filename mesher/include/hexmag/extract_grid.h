@@ -34,6 +34,7 @@ struct GridHexMesh {
   double h = 0;
   long long feature_vertices = 0;  ///< outer vertices put on creases and corners
   long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
+  long long detached_cells = 0;  ///< core cells dropped for lying apart from its largest part
 };
 
 /// Hex mesh of the volume of `tets`, whose boundary is `surface` (vertices and triangles).
