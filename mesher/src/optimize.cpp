@@ -142,6 +142,21 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     untangle(cm, held, p.untangle, mesh.V, &slide, p.fit_weight > 0 ? &anchors : nullptr);
     project();
     ++r.slide_rounds;
+    if (round == 0 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
+      const long long inv = (scaled_jacobian(mesh).array() <= 0).count();
+      if (static_cast<double>(inv) > p.give_up_fraction * static_cast<double>(r.inverted_before)) {
+        r.inverted_after = inv;
+        r.min_sj_after = scaled_jacobian(mesh).minCoeff();
+        if (report) *report = r;
+        if (stats) {
+          stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          stats->add("inverted_before", static_cast<double>(r.inverted_before));
+          stats->add("inverted_after_first_round", static_cast<double>(inv));
+        }
+        return Status::error("optimize: " + std::to_string(inv) + " of " + std::to_string(r.inverted_before) +
+                             " inverted hexes left after the first round: given up");
+      }
+    }
   }
   // last: the interior settles with the surface where it is
   untangle(cm, on_surface, p.untangle, mesh.V);

@@ -44,7 +44,9 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     say("optimizing in the magnified space");
     StageStats o1("optimize magnified");
     OptimizeReport r1;
-    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, p.optimize, out.grid.mesh, &r1, &o1);
+    OptimizeParams op1 = p.optimize;
+    if (a + 1 < p.core_offsets.size()) op1.give_up_fraction = 0.5;  // the next offset is there
+    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, op1, out.grid.mesh, &r1, &o1);
     // Inverted hexes the magnified-space optimizer leaves have not been untangled in the original
     // space either (elephant at core offset 0.1: 204 left after 77 s of both), so a thicker
     // padding is tried at once.

@@ -23,6 +23,11 @@ struct OptimizeParams {
   double fit_weight = 0.0;
   double fit_reach = 0.05;
   double crease_angle_deg = 45;  ///< dihedral angle above which a surface edge is a crease
+  /// Give up (an error) when, after the first sliding round, more than this fraction of the
+  /// elements inverted at the start (and at least 20) are still inverted; 0: never.  On the
+  /// public models the attempts that end valid keep at most 30% after that round (anchor: 37 of
+  /// 125; bunny00: 2 of 108), elephant's hopeless one 79% (287 of 362, then 60 s for nothing).
+  double give_up_fraction = 0;
   UntangleOptions untangle = [] {
     UntangleOptions o;
     o.stop_when_untangled = false;  // go on improving the shapes
