@@ -14,12 +14,13 @@ namespace hexmag::adapt {
 
 Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta, const SizingParams& p) {
   const Eigen::Index n = mesh.H.rows();
-  Eigen::VectorXd g(n), vol(n);
+  Eigen::VectorXd g(n), vol(n), a_vol(n);  // a_vol: a_e V_e = eta_e^2 / h_e^2
   for (Eigen::Index e = 0; e < n; ++e) {
     Eigen::Matrix<double, 8, 3> X;
     for (int k = 0; k < 8; ++k) X.row(k) = mesh.V.row(mesh.H(e, k));
     vol[e] = std::max(std::abs(hex_volume(X)), 1e-300);
     const double h = std::cbrt(vol[e]);
+    a_vol[e] = eta[e] * eta[e] / (h * h);
     g[e] = std::pow(eta[e] * eta[e] / (vol[e] * h * h) + 1e-300, 0.2);
   }
   // The constant: s_e = clamp(g_e / ref, 1, max_scale) for the ref that minimizes the predicted
@@ -51,9 +52,8 @@ Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta,
     const Eigen::VectorXd s = field(ref);
     double cost = 0, err = 0;
     for (Eigen::Index e = 0; e < n; ++e) {
-      const double h2 = std::cbrt(vol[e]) * std::cbrt(vol[e]);
       cost += vol[e] * s[e] * s[e] * s[e];
-      err += eta[e] * eta[e] / h2 / (s[e] * s[e]);
+      err += a_vol[e] / (s[e] * s[e]);
     }
     const double predicted = std::cbrt(cost * cost) * err;
     if (predicted < best_e) {

@@ -245,11 +245,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     for (int w : ring[v]) s += normal[w].normalized();
     smooth[v] = s.normalized();
   }
-  const FeatureEdges creases(surface, 45);
-  auto face_normal = [&](int f) {
-    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
-    return Eigen::Vector3d((b - a).cross(c - a).normalized());
-  };
+  const FeatureEdges creases(surface);
   std::map<int, int> projected;  // core boundary vertex -> its outer vertex
   std::map<int, char> feature_of;  // outer vertex -> 1 crease, 2 corner
   long long by_ray = 0;
@@ -270,7 +266,7 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
         const Eigen::Vector3d d = (b & 1 ? 1.0 : -1.0) * R.col(b / 2);
         int face = -1;
         const double t = tree.ray_hit(pts[v], d, 4 * g.h, &face);
-        hit = t > 0 && face_normal(face).dot(d) > 0.8;
+        hit = t > 0 && triangle_normal(surface.V, surface.F, face).dot(d) > 0.8;
         x += t * d;
       }
       Eigen::Vector3d cp;

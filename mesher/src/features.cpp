@@ -16,10 +16,7 @@ FeatureEdges::FeatureEdges(const TriMesh& s, double angle_deg) {
       const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
       edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
     }
-  auto normal = [&](int f) {
-    const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
-    return Eigen::Vector3d((b - a).cross(c - a).normalized());
-  };
+  auto normal = [&](int f) { return triangle_normal(s.V, s.F, f); };
   std::map<int, int> valence;
   std::vector<Eigen::Vector3d> lo, hi;
   for (const auto& [e, fs] : edge_faces) {

@@ -186,10 +186,6 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
     cm.inverse_reference[t] /= s;
     cm.weight[t] *= s * s * s;
   }
-  // start from the mean factor (a uniform scaling, which keeps every tet valid) about the centroid
-  const Eigen::RowVector3d c = original.V.colwise().mean();
-  const double mean = std::cbrt((tet_scale.array().cube() * tet_volumes(original).array()).sum() / tet_volumes(original).sum());
-  out.deformed.V = ((original.V.rowwise() - c) * mean).rowwise() + c;
   // Surface vertices whose tets all keep factor 1 stay where they are (as the surface outside
   // the ROIs' bands does in magnify_volume): the unmagnified part keeps its faces and creases,
   // which the grid extractor then finds.
@@ -200,7 +196,14 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
       for (int k = 0; k < 4; ++k) vmax[original.T(t, k)] = std::max(vmax[original.T(t, k)], tet_scale[t]);
     for (Eigen::Index v = 0; v < surface_vertices; ++v) locked[v] = vmax[v] <= 1 + 1e-9;
   }
-  if (std::count(locked.begin(), locked.end(), 1) > 0) out.deformed.V = original.V;  // no global scaling then
+  // With nothing held, start from the mean factor (a uniform scaling about the centroid, which
+  // keeps every tet valid); otherwise from the original positions.
+  if (std::count(locked.begin(), locked.end(), 1) == 0) {
+    const Eigen::VectorXd vol = tet_volumes(original);
+    const Eigen::RowVector3d c = original.V.colwise().mean();
+    const double mean = std::cbrt((tet_scale.array().cube() * vol.array()).sum() / vol.sum());
+    out.deformed.V = ((original.V.rowwise() - c) * mean).rowwise() + c;
+  }
   const UntangleReport u = untangle(cm, locked, p.untangle, out.deformed.V);
   out.inverted_tets = u.inverted_after;
   out.self_intersections = cgal::self_intersecting_pairs(TriMesh{out.deformed.V.topRows(surface_vertices), surface_faces}, 1000);

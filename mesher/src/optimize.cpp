@@ -33,7 +33,8 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   const CornerMesh cm = hex_corners(mesh, h);
   const Eigen::MatrixX3d start = mesh.V;
   const TriangleTree tree(surface.V, surface.F);
-  // per-vertex element size (mean over its hexes), the scale of the fitting penalty
+  // per-vertex element size (mean over its hexes): the scale of the fitting penalty and of the
+  // distances to creases
   Eigen::VectorXd hv = Eigen::VectorXd::Zero(mesh.V.rows()), nv = Eigen::VectorXd::Zero(mesh.V.rows());
   for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
     for (int k = 0; k < 8; ++k) {
@@ -41,26 +42,32 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       nv[mesh.H(e, k)] += 1;
     }
   hv = hv.cwiseQuotient(nv.cwiseMax(1.0));
-  // the hex boundary as triangles (two per quad) and the surface samples it should reach
-  const HexTopology topo = hex_topology(mesh);
-  Eigen::MatrixX3i bnd(2 * static_cast<Eigen::Index>(topo.boundary_faces.size()), 3);
-  for (size_t i = 0; i < topo.boundary_faces.size(); ++i) {
-    const auto& q = topo.faces[topo.boundary_faces[i]];
-    bnd.row(2 * i) << q[0], q[1], q[2];
-    bnd.row(2 * i + 1) << q[0], q[2], q[3];
+  // Fitting data, built only when the fitting is on: the hex boundary as triangles (two per
+  // quad), and the surface samples it should reach (the surface vertices and triangle centroids,
+  // with their area-weighted normals).
+  Eigen::MatrixX3i bnd;
+  Eigen::MatrixX3d samples, sample_normals;
+  if (p.fit_weight > 0) {
+    const HexTopology topo = hex_topology(mesh);
+    bnd.resize(2 * static_cast<Eigen::Index>(topo.boundary_faces.size()), 3);
+    for (size_t i = 0; i < topo.boundary_faces.size(); ++i) {
+      const auto& q = topo.faces[topo.boundary_faces[i]];
+      bnd.row(2 * i) << q[0], q[1], q[2];
+      bnd.row(2 * i + 1) << q[0], q[2], q[3];
+    }
+    const Eigen::Index nsv = surface.V.rows();
+    samples.resize(nsv + surface.F.rows(), 3);
+    sample_normals = Eigen::MatrixX3d::Zero(samples.rows(), 3);
+    samples.topRows(nsv) = surface.V;
+    for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+      const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      samples.row(nsv + f) = ((a + b + c) / 3).transpose();
+      sample_normals.row(nsv + f) = n.normalized().transpose();
+      for (int k = 0; k < 3; ++k) sample_normals.row(surface.F(f, k)) += n.transpose();
+    }
+    sample_normals.topRows(nsv).rowwise().normalize();
   }
-  // samples: the surface vertices and triangle centroids, with their (area-weighted) normals
-  const Eigen::Index nsv = surface.V.rows();
-  Eigen::MatrixX3d samples(nsv + surface.F.rows(), 3), sample_normals = Eigen::MatrixX3d::Zero(samples.rows(), 3);
-  samples.topRows(nsv) = surface.V;
-  for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
-    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    samples.row(nsv + f) = ((a + b + c) / 3).transpose();
-    sample_normals.row(nsv + f) = n.normalized().transpose();
-    for (int k = 0; k < 3; ++k) sample_normals.row(surface.F(f, k)) += n.transpose();
-  }
-  sample_normals.topRows(nsv).rowwise().normalize();
   // Rounds: every vertex moves, the surface ones in the tangent plane of their closest surface
   // point and pulled towards their fitting targets; then those are projected back onto the surface.
   // Feature vertices: a crease vertex slides along its crease, a corner vertex is held; one too
@@ -77,8 +84,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
     int f = -1;
     tree.squared_distance(x, &cp, &f);
-    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
-    return Eigen::Vector3d((b - a).cross(c - a).normalized());
+    return triangle_normal(surface.V, surface.F, f);
   };
   auto project = [&]() {
     for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
@@ -117,8 +123,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       const Eigen::Vector3d x = samples.row(s).transpose();
       const double d = std::sqrt(btree.squared_distance(x, &cp, &f));
       // a boundary facing the other way is another part of the volume (across a thin gap)
-      const Eigen::Vector3d a = mesh.V.row(bnd(f, 0)), b = mesh.V.row(bnd(f, 1)), c = mesh.V.row(bnd(f, 2));
-      if ((b - a).cross(c - a).normalized().dot(sample_normals.row(s)) < 0.5) continue;
+      if (triangle_normal(mesh.V, bnd, f).dot(sample_normals.row(s).transpose()) < 0.5) continue;
       int best = bnd(f, 0);
       for (int k = 1; k < 3; ++k)
         if ((mesh.V.row(bnd(f, k)).transpose() - cp).squaredNorm() < (mesh.V.row(best).transpose() - cp).squaredNorm()) best = bnd(f, k);

@@ -9,16 +9,11 @@ namespace hexmag {
 
 Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
                     std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
-  auto say = [&](const char* what) {
-    if (progress) progress(what);
-  };
-  std::vector<StageStats> local;
-  std::vector<StageStats>& st = stages ? *stages : local;
   out = PipelineResult{};
-  say("magnifying");
-  Status s = magnify_volume(seg, p.surface, p.volume, out.vm, &st);
+  if (progress) progress("magnifying");
+  Status s = magnify_volume(seg, p.surface, p.volume, out.vm, stages);
   if (!s) return s;
-  return run_pipeline_on(seg.surface, p, out, &st, progress);
+  return run_pipeline_on(seg.surface, p, out, stages, progress);
 }
 
 Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, PipelineResult& out,

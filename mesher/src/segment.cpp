@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "adapters/cgal_adapters.h"
+#include "hexmag/aabb.h"
 #include "hexmag/surface_check.h"
 
 namespace hexmag {
@@ -301,9 +302,7 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     std::vector<double> ecost;
     double mean_len = 0;
     std::vector<double> lens;
-    auto normal = [&](int f) {
-      return Eigen::Vector3d((m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0))).cross(m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).normalized());
-    };
+    auto normal = [&](int f) { return triangle_normal(m.V, m.F, f); };
     auto centre = [&](int f) {
       return Eigen::Vector3d(((m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))) / 3).transpose());
     };

@@ -11,6 +11,10 @@ namespace hexmag {
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
+/// Unit normal of triangle f of (V, F): (b - a) x (c - a), normalized (outward for an outward
+/// surface).
+Eigen::Vector3d triangle_normal(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, Eigen::Index f);
+
 /// Median-split bounding-volume hierarchy over items given by their boxes; leaves hold at most
 /// 4 items, split along the widest spread of the items' centres.
 struct BoxTree {

@@ -10,10 +10,14 @@
 
 namespace hexmag {
 
+/// Dihedral angle (degrees) above which an edge is a crease, for the grid padding and the
+/// optimizer alike.
+constexpr double kCreaseAngleDeg = 45;
+
 class FeatureEdges {
  public:
   /// @param angle_deg  an edge is a crease when its two faces' normals differ by more than this
-  FeatureEdges(const TriMesh& surface, double angle_deg = 45);
+  explicit FeatureEdges(const TriMesh& surface, double angle_deg = kCreaseAngleDeg);
   bool empty() const { return a_.empty(); }
   long long creases() const { return static_cast<long long>(a_.size()); }
   long long corners() const { return static_cast<long long>(corners_.size()); }

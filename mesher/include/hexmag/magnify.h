@@ -108,8 +108,9 @@ struct ScaleFieldParams {
 /// Volumetric magnification by a scale field (the adaptive loop's route (b)): each tet t of
 /// `original` should become tet_scale[t] times itself, up to a rotation.  Minimizes the
 /// foldover-free energy of untangle.h with each tet's reference scaled by its factor, over every
-/// vertex (the surface is free), from the original positions; a field that is constant gives a
-/// pure scaling.  Unlike the ROI boxes, any sizing field becomes a deformation.
+/// vertex except the surface vertices whose tets all keep factor 1 (they stay put); a field
+/// that is constant gives a pure scaling.  Unlike the ROI boxes, any sizing field becomes a
+/// deformation.
 /// @param[in] original          the tet mesh of the working surface (its first surface_vertices
 ///                              vertices are the surface's)
 /// @param[in] surface_faces     the working surface's triangles (for the self-intersection test)

@@ -5,6 +5,7 @@
 /// energy of untangle.h (Garanzha et al. 2021) minimized by L-BFGS, not Laplacian smoothing.
 #include <vector>
 
+#include "hexmag/features.h"
 #include "hexmag/status.h"
 #include "hexmag/types.h"
 #include "hexmag/untangle.h"
@@ -22,7 +23,7 @@ struct OptimizeParams {
   /// thin parts the padding did not reach.  0 turns the pull off (pure sliding).
   double fit_weight = 0.0;
   double fit_reach = 0.05;
-  double crease_angle_deg = 45;  ///< dihedral angle above which a surface edge is a crease
+  double crease_angle_deg = kCreaseAngleDeg;  ///< dihedral angle above which a surface edge is a crease
   /// Give up (an error) when, after the first sliding round, more than this fraction of the
   /// elements inverted at the start (and at least 20) are still inverted; 0: never.  On the
   /// public models the attempts that end valid keep at most 30% after that round (anchor: 37 of
