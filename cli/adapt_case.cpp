@@ -111,9 +111,12 @@ Status analyse(const AdaptCase& c, HexMesh& mesh, bool spectra, Analysis& a, std
   StageStats asmb("assemble"), solve("solve"), est("estimate");
   fem::AssemblyParams ap;
   ap.quadrature = c.j.value("quadrature", 10);
+  const nlohmann::json q = c.j.value("qoi", nlohmann::json{{"type", c.analysis == "modal" ? "frequency" : "strain_energy"}});
+  const std::string type = q.value("type", std::string());
+  // the (K, M) modes: for a modal analysis, for compare, or for a frequency as the QoI
+  const bool need_modes = c.analysis == "modal" || spectra || type == "frequency";
   fem::SparseMatrix K, M;
-  const bool need_mass = c.analysis == "modal" || spectra;
-  if (!(s = fem::assemble(mesh, c.material, ap, K, need_mass ? &M : nullptr, &asmb))) return s;
+  if (!(s = fem::assemble(mesh, c.material, ap, K, need_modes ? &M : nullptr, &asmb))) return s;
   stages.push_back(asmb);
   fem::Dirichlet bc;
   if (c.analysis == "static") {
@@ -132,12 +135,14 @@ Status analyse(const AdaptCase& c, HexMesh& mesh, bool spectra, Analysis& a, std
   }
   fem::ModalParams mp;
   mp.modes = c.modes;
-  if (c.analysis == "modal" || spectra) {
+  if (need_modes) {
     fem::ModalResult gr;
     if (!(s = fem::generalized_eigenvalues(K, M, bc, mp, gr, &solve))) return s;
     const double two_pi = 2 * std::acos(-1.0);
-    for (Eigen::Index i = 0; i < gr.eigenvalues.size(); ++i)
+    for (Eigen::Index i = 0; i < gr.eigenvalues.size(); ++i) {
+      a.eigenvalues.push_back(gr.eigenvalues[i]);
       a.frequencies.push_back(std::sqrt(std::max(0.0, gr.eigenvalues[i])) / two_pi);
+    }
     if (c.analysis == "modal") a.u = gr.vectors.col(0);
   }
   if (spectra) {
@@ -152,8 +157,6 @@ Status analyse(const AdaptCase& c, HexMesh& mesh, bool spectra, Analysis& a, std
   est.add("relative_error", a.estimate.relative);
   stages.push_back(est);
   // quantity of interest
-  const nlohmann::json q = c.j.value("qoi", nlohmann::json{{"type", c.analysis == "modal" ? "frequency" : "strain_energy"}});
-  const std::string type = q.value("type", std::string());
   const double divide = q.value("divide_by", 1.0);
   if (type == "strain_energy") {
     if (c.analysis != "static") return Status::error(c.path + ": qoi strain_energy needs a static analysis");
@@ -179,12 +182,6 @@ Status analyse(const AdaptCase& c, HexMesh& mesh, bool spectra, Analysis& a, std
     a.qoi = a.u[3 * v + (comp[0] - 'x')];
   } else if (type == "frequency") {
     const int mode = q.value("mode", 1);
-    if (a.frequencies.empty()) {
-      fem::ModalResult gr;
-      if (!(s = fem::generalized_eigenvalues(K, M, bc, mp, gr, nullptr))) return s;
-      for (Eigen::Index i = 0; i < gr.eigenvalues.size(); ++i)
-        a.frequencies.push_back(std::sqrt(std::max(0.0, gr.eigenvalues[i])) / (2 * std::acos(-1.0)));
-    }
     if (mode < 1 || mode > static_cast<int>(a.frequencies.size())) return Status::error(c.path + ": qoi mode out of range");
     a.qoi = a.frequencies[mode - 1];
   } else {

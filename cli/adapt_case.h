@@ -40,7 +40,9 @@ struct Analysis {
   double qoi = 0;                 ///< the case's quantity of interest
   std::string qoi_name;
   Eigen::VectorXd u;              ///< the field estimated
-  std::vector<double> frequencies, stiffness_eigenvalues;  ///< modal analyses (and compare)
+  /// (K, M) eigenvalues and their frequencies sqrt(lambda) / 2 pi, and the smallest non-trivial
+  /// eigenvalues of K (modal analyses, compare, a frequency QoI)
+  std::vector<double> eigenvalues, frequencies, stiffness_eigenvalues;
   double strain_energy = 0;
 };
 

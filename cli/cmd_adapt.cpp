@@ -137,6 +137,7 @@ int cmd_adapt(int argc, char** argv) {
   // adaptive loop
   TetMesh tets;  // the working surface's tet mesh: every scale field lives on it
   Eigen::VectorXd tet_scale;
+  HexMesh first_mesh;  // the first adaptive mesh is uniform: a uniform level of its size reuses it
   for (int it = 0; it < iterations; ++it) {
     const double t0 = now_seconds();
     std::fprintf(stderr, "hexmag adapt: adaptive mesh %d (%lld hexes)...\n", it, budgets[it]);
@@ -160,7 +161,10 @@ int cmd_adapt(int argc, char** argv) {
       stop_reason = "iteration " + std::to_string(it) + " failed: " + m.message();
       break;
     }
-    if (it == 0) tets = res.vm.original;
+    if (it == 0) {
+      tets = res.vm.original;
+      first_mesh = res.mesh;
+    }
     r.max_scale = tet_scale.size() ? tet_scale.maxCoeff() : 1.0;
     r.seconds = seconds_since(t0);
     rows.push_back(r);
@@ -188,6 +192,14 @@ int cmd_adapt(int argc, char** argv) {
     r.kind = "uniform";
     r.iteration = static_cast<int>(k);
     r.target = uniform[k];
+    if (!rows.empty() && uniform[k] == budgets[0]) {  // the same run as adaptive mesh 0
+      r.a = rows.front().a;
+      r.seconds = rows.front().seconds;
+      rows.push_back(r);
+      print_row(r);
+      if (!(s = write_iteration(dir + "/uniform_" + std::to_string(k) + ".vtu", first_mesh, r.a, {}))) return fail(s);
+      continue;
+    }
     // a level that cannot be meshed or analysed is reported and skipped
     Status m = mesh_case(c, uniform[k], nullptr, {}, res, stages);
     if (m) m = analyse(c, res.mesh, false, r.a, stages);

@@ -30,9 +30,7 @@ nlohmann::json side_json(const Side& s) {
   j["hex_count"] = s.a.hexes;
   j["dofs"] = s.a.dofs;
   j["stiffness_eigenvalues"] = s.a.stiffness_eigenvalues;
-  j["eigenvalues"] = nlohmann::json::array();
-  const double two_pi = 2 * std::acos(-1.0);
-  for (double f : s.a.frequencies) j["eigenvalues"].push_back(std::pow(two_pi * f, 2));
+  j["eigenvalues"] = s.a.eigenvalues;
   j["frequencies"] = s.a.frequencies;
   j["qoi"] = s.a.qoi;
   j["relative_error_estimate"] = s.a.estimate.relative;
