@@ -63,6 +63,8 @@ Status load_adapt_case(const std::string& path, const std::string& data_dir, Ada
     const std::string axes = mo.value("grid_axes", std::string("principal"));
     if (axes != "principal" && axes != "xyz") return bad("mesh.grid_axes must be 'principal' or 'xyz'");
     c.pipeline.grid.principal_axes = axes == "principal";
+    if (mo.contains("keep_planes") && !mo["keep_planes"].is_boolean()) return bad("mesh.keep_planes must be true or false");
+    c.scale_field.keep_planes = mo.value("keep_planes", false);
     c.pipeline.grid.target_hexes = mo.value("target_hex", 2000LL);
     if (c.pipeline.grid.target_hexes < 100 || c.pipeline.grid.target_hexes > 2000000) return bad("mesh.target_hex must be 100 to 2e6");
     StageStats seg("segment");
@@ -203,7 +205,7 @@ Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_ori
     if (!vm_original) return Status::error("mesh: a scale field needs its tet mesh");
     out = PipelineResult{};
     StageStats st("magnify by scale");
-    s = magnify_by_scale(*vm_original, c.seg.surface.F, c.seg.surface.V.rows(), tet_scale, ScaleFieldParams{}, out.vm, &st);
+    s = magnify_by_scale(*vm_original, c.seg.surface.F, c.seg.surface.V.rows(), tet_scale, c.scale_field, out.vm, &st);
     stages.push_back(st);
     if (s) s = run_pipeline_on(c.seg.surface, pp, out, &stages);
   }

@@ -8,6 +8,7 @@
 
 #include "hexmag/adapt/estimator.h"
 #include "hexmag/fem/material.h"
+#include "hexmag/magnify.h"
 #include "hexmag/pipeline.h"
 #include "hexmag/segment.h"
 #include "hexmag/types.h"
@@ -21,13 +22,15 @@ struct AdaptCase {
   Segmentation seg;    ///< its working surface (remeshed), no ROIs
   SegmentParams segment;  ///< how it was segmented (for automatic ROIs)
   PipelineParams pipeline;
+  ScaleFieldParams scale_field;  ///< how a sizing field magnifies the volume (mesh.keep_planes)
   fem::Material material;
   std::string analysis = "static";  ///< "static" (supports and loads) or "modal" (free body)
   int modes = 6;
 };
 
 /// Read a case file: the model is {"shape": NAME, params...} or {"file": PATH relative to
-/// data_dir, "sha256": ...}; "mesh" holds target_hex, grid_axes, faces (working surface).
+/// data_dir, "sha256": ...}; "mesh" holds target_hex, grid_axes, faces (working surface),
+/// keep_planes (magnify_by_scale keeps planar faces planar; default false).
 /// Errors name the file and the entry.
 Status load_adapt_case(const std::string& path, const std::string& data_dir, AdaptCase& c,
                        std::vector<StageStats>& stages);

@@ -71,4 +71,112 @@ double FeatureEdges::closest_corner(const Eigen::Vector3d& p, Eigen::Vector3d* c
   return best;
 }
 
+PlanarPatches planar_patches(const TriMesh& s, double angle_deg, double dist_rel, double min_area_rel) {
+  const Eigen::Index nf = s.F.rows();
+  PlanarPatches out;
+  out.face_patch = Eigen::VectorXi::Constant(nf, -1);
+  if (nf == 0) return out;
+  const double cos_max = std::cos(angle_deg * std::acos(-1.0) / 180.0);
+  const double tol = dist_rel * (s.V.colwise().maxCoeff() - s.V.colwise().minCoeff()).norm();
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
+      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
+    }
+  std::vector<Eigen::Vector3d> n(nf);
+  std::vector<double> a(nf);
+  double total = 0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d e1 = s.V.row(s.F(f, 1)) - s.V.row(s.F(f, 0)), e2 = s.V.row(s.F(f, 2)) - s.V.row(s.F(f, 0));
+    n[f] = triangle_normal(s.V, s.F, f);
+    a[f] = 0.5 * e1.cross(e2).norm();
+    total += a[f];
+  }
+  // Seeds in decreasing area, so a patch grows from its best-conditioned triangle.
+  std::vector<int> order(nf);
+  for (Eigen::Index f = 0; f < nf; ++f) order[f] = static_cast<int>(f);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return a[x] > a[y]; });
+  Eigen::VectorXi label = Eigen::VectorXi::Constant(nf, -1);
+  int next = 0;
+  std::vector<int> stack, members;
+  for (const int seed : order) {
+    if (label[seed] >= 0) continue;
+    const Eigen::Vector3d n0 = n[seed];
+    const double d0 = n0.dot(s.V.row(s.F(seed, 0)).transpose());
+    auto fits = [&](int f) {
+      if (n[f].dot(n0) < cos_max) return false;
+      for (int k = 0; k < 3; ++k)
+        if (std::abs(n0.dot(s.V.row(s.F(f, k)).transpose()) - d0) > tol) return false;
+      return true;
+    };
+    members.clear();
+    stack.assign(1, seed);
+    label[seed] = next;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      members.push_back(f);
+      for (int k = 0; k < 3; ++k) {
+        const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
+        for (const int g : edge_faces[{std::min(u, v), std::max(u, v)}])
+          if (label[g] < 0 && fits(g)) {
+            label[g] = next;
+            stack.push_back(g);
+          }
+      }
+    }
+    double area = 0;
+    Eigen::Vector3d nsum = Eigen::Vector3d::Zero();
+    for (const int f : members) {
+      area += a[f];
+      nsum += a[f] * n[f];
+    }
+    if (area < min_area_rel * total) {
+      for (const int f : members) label[f] = -2;  // visited, in no patch
+      continue;
+    }
+    for (const int f : members) out.face_patch[f] = static_cast<int>(out.normal.size());
+    out.normal.push_back(nsum.normalized());
+    out.area.push_back(area);
+    ++next;
+  }
+  return out;
+}
+
+long long planar_patch_constraints(const TriMesh& s, const PlanarPatches& patches, Slide& slide,
+                                   std::vector<char>& locked) {
+  const double sin_min = std::sin(20 * std::acos(-1.0) / 180.0);
+  std::vector<std::vector<int>> vp(s.V.rows());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const int p = patches.face_patch[f];
+    if (p < 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      auto& l = vp[s.F(f, k)];
+      if (std::find(l.begin(), l.end(), p) == l.end()) l.push_back(p);
+    }
+  }
+  long long constrained = 0;
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+    if (vp[v].empty() || locked[v]) continue;
+    // Largest patches first: their planes matter most where the span must drop one.
+    std::sort(vp[v].begin(), vp[v].end(), [&](int x, int y) { return patches.area[x] > patches.area[y]; });
+    std::vector<Eigen::Vector3d> basis;
+    for (const int p : vp[v]) {
+      Eigen::Vector3d r = patches.normal[p];
+      for (const auto& b : basis) r -= r.dot(b) * b;
+      if (r.norm() >= sin_min) basis.push_back(r.normalized());
+      if (basis.size() == 3) break;
+    }
+    ++constrained;
+    if (basis.size() == 3) {
+      locked[v] = 1;
+      continue;
+    }
+    slide.n1.row(v) = basis[0].transpose();
+    if (basis.size() == 2) slide.n2.row(v) = basis[1].transpose();
+  }
+  return constrained;
+}
+
 }  // namespace hexmag

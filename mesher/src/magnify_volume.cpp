@@ -6,6 +6,7 @@
 #include <set>
 
 #include "adapters/cgal_adapters.h"
+#include "hexmag/features.h"
 #include "hexmag/magnify.h"
 #include "hexmag/untangle.h"
 
@@ -186,31 +187,45 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
     cm.inverse_reference[t] /= s;
     cm.weight[t] *= s * s * s;
   }
-  // Surface vertices whose tets all keep factor 1 stay where they are (as the surface outside
-  // the ROIs' bands does in magnify_volume): the unmagnified part keeps its faces and creases,
-  // which the grid extractor then finds.
+  // Planar faces stay planar: their vertices slide in their planes (the planes as they are at
+  // the start), so a polyhedral part keeps its faces and creases, which the grid padding finds;
+  // the refined region grows by compressing the rest of the part in its fixed outline.
   std::vector<char> locked(original.V.rows(), 0);
+  Slide slide{Eigen::MatrixX3d::Zero(original.V.rows(), 3), Eigen::MatrixX3d::Zero(original.V.rows(), 3)};
+  long long plane_vertices = 0;
+  if (p.keep_planes) {
+    const TriMesh surface{original.V.topRows(surface_vertices), surface_faces};
+    plane_vertices = planar_patch_constraints(surface, planar_patches(surface), slide, locked);
+  }
+  // The other surface vertices whose tets all keep factor 1 stay where they are (as the surface
+  // outside the ROIs' bands does in magnify_volume).
+  long long held = 0;
   {
     std::vector<double> vmax(original.V.rows(), 0);
     for (Eigen::Index t = 0; t < original.T.rows(); ++t)
       for (int k = 0; k < 4; ++k) vmax[original.T(t, k)] = std::max(vmax[original.T(t, k)], tet_scale[t]);
-    for (Eigen::Index v = 0; v < surface_vertices; ++v) locked[v] = vmax[v] <= 1 + 1e-9;
+    for (Eigen::Index v = 0; v < surface_vertices; ++v)
+      if (vmax[v] <= 1 + 1e-9 && !locked[v] && slide.n1.row(v).isZero()) {
+        locked[v] = 1;
+        ++held;
+      }
   }
   // With nothing held, start from the mean factor (a uniform scaling about the centroid, which
-  // keeps every tet valid); otherwise from the original positions.
-  if (std::count(locked.begin(), locked.end(), 1) == 0) {
+  // keeps every tet valid and the planes planar); otherwise from the original positions.
+  if (held == 0) {
     const Eigen::VectorXd vol = tet_volumes(original);
     const Eigen::RowVector3d c = original.V.colwise().mean();
     const double mean = std::cbrt((tet_scale.array().cube() * vol.array()).sum() / vol.sum());
     out.deformed.V = ((original.V.rowwise() - c) * mean).rowwise() + c;
   }
-  const UntangleReport u = untangle(cm, locked, p.untangle, out.deformed.V);
+  const UntangleReport u = untangle(cm, locked, p.untangle, out.deformed.V, plane_vertices > 0 ? &slide : nullptr);
   out.inverted_tets = u.inverted_after;
   out.self_intersections = cgal::self_intersecting_pairs(TriMesh{out.deformed.V.topRows(surface_vertices), surface_faces}, 1000);
   if (stats) {
     stats->seconds = seconds_since(t0);
     stats->add("tets", static_cast<double>(original.T.rows()));
     stats->add("max_scale", tet_scale.maxCoeff());
+    stats->add("plane_vertices", static_cast<double>(plane_vertices));
     stats->add("iterations", static_cast<double>(u.inner));
     stats->add("inverted_tets", static_cast<double>(u.inverted_after));
     stats->add("self_intersections", static_cast<double>(out.self_intersections));

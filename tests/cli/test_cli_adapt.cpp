@@ -106,6 +106,10 @@ TEST(CliAdapt, BadCasesGiveOneLineErrors) {
   const std::string c = write_case("adapt_plate3.json", kPlate);
   EXPECT_EQ(run("adapt " + c + " --iterations 0").code, 2);
   EXPECT_EQ(run("adapt " + c + " --growth nan").code, 2);
+  const std::string planes = write_case("adapt_planes.json", R"({"model": {"shape": "l_bracket"}, "mesh": {"keep_planes": "yes"}})");
+  const auto p = run("adapt " + planes + " -o " + test::tmp_path("adapt_z"));
+  EXPECT_EQ(p.code, 1);
+  EXPECT_NE(p.err.find("adapt_planes.json: mesh.keep_planes must be true or false"), std::string::npos) << p.err;
 }
 
 TEST(CliCompare, UniformAndAdaptiveAtTheSameCountAgainstAReference) {

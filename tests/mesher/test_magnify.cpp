@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
+#include "hexmag/features.h"
 #include "hexmag/magnify.h"
 #include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
@@ -149,4 +152,58 @@ TEST(MagnifyByScale, ConstantFieldIsAScalingAndALocalFieldGrowsItsRegion) {
     if (x < -0.3) out += ratio[k], nout += 1;
   }
   EXPECT_GT(in / nin, 2.5 * (out / nout)) << "magnified where the field asks";
+}
+
+// The generated plate [0, W]^2 x [0, t] with a hole of radius a at the origin: six planes and
+// the hole's cylinder, which is no plane.
+TEST(PlanarPatches, PlateHasSixPlanesAndNoCylinderPatch) {
+  const TriMesh s = plate_with_hole_quarter(5, 1, 0.5, 0.1);
+  const PlanarPatches pp = planar_patches(s);
+  EXPECT_EQ(pp.normal.size(), 6u);
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const Eigen::Vector3d c = (s.V.row(s.F(f, 0)) + s.V.row(s.F(f, 1)) + s.V.row(s.F(f, 2))).transpose() / 3;
+    const bool on_cylinder = std::hypot(c.x(), c.y()) < 1.01 && c.z() > 1e-9 && c.z() < 0.5 - 1e-9;
+    EXPECT_EQ(pp.face_patch[f] < 0, on_cylinder) << "face " << f;
+    if (pp.face_patch[f] >= 0) {
+      EXPECT_GT(std::abs(pp.normal[pp.face_patch[f]].dot(triangle_normal(s.V, s.F, f))), 1 - 1e-9);
+    }
+  }
+}
+
+// A factor of 2 at the hole, falling to 1 at radius 2.5: with keep_planes the plate's faces stay exactly in their
+// planes (its creases stay where the grid padding finds them); without, the faces bulge.
+TEST(MagnifyByScale, KeepsPlanarFacesPlanar) {
+  const double t_half = 0.5;
+  const TriMesh s = plate_with_hole_quarter(5, 1, t_half, 0.25);
+  TetMesh tets;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  Eigen::VectorXd f(tets.T.rows());
+  for (Eigen::Index k = 0; k < tets.T.rows(); ++k) {
+    const Eigen::Vector3d c = tet_centroid(tets, k);
+    f[k] = 1 + std::clamp(1 - (std::hypot(c.x(), c.y()) - 1) / 1.5, 0.0, 1.0);
+  }
+  auto top_bulge = [&](bool keep) {
+    ScaleFieldParams p;
+    p.keep_planes = keep;
+    VolumeMagnification vm;
+    const Status st = magnify_by_scale(tets, s.F, s.V.rows(), f, p, vm);
+    EXPECT_TRUE(st.ok()) << "keep_planes " << keep << ": " << st.message();
+    EXPECT_EQ(vm.inverted_tets, 0);
+    // spread of each plane's coordinate over its vertices after the deformation
+    std::array<std::pair<double, double>, 4> range;
+    range.fill({1e300, -1e300});
+    auto add = [&](int k, double x) { range[k] = {std::min(range[k].first, x), std::max(range[k].second, x)}; };
+    for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+      const Eigen::Vector3d x0 = s.V.row(v).transpose(), x1 = vm.deformed.V.row(v).transpose();
+      if (std::abs(x0.z() - t_half) < 1e-12) add(0, x1.z());
+      if (std::abs(x0.z()) < 1e-12) add(1, x1.z());
+      if (std::abs(x0.x()) < 1e-12) add(2, x1.x());
+      if (std::abs(x0.y()) < 1e-12) add(3, x1.y());
+    }
+    double spread = 0;
+    for (const auto& [lo, hi] : range) spread = std::max(spread, hi - lo);
+    return spread;
+  };
+  EXPECT_LT(top_bulge(true), 1e-9);
+  EXPECT_GT(top_bulge(false), 1e-2) << "the test would pass without the constraint";
 }

@@ -7,6 +7,7 @@
 
 #include "hexmag/aabb.h"
 #include "hexmag/types.h"
+#include "hexmag/untangle.h"
 
 namespace hexmag {
 
@@ -32,5 +33,28 @@ class FeatureEdges {
   std::vector<Eigen::Vector3d> corners_;
   BoxTree tree_;
 };
+
+/// Planar patches of a surface: maximal edge-connected sets of triangles whose normals lie
+/// within `angle_deg` of the seed triangle's and whose vertices lie within `dist_rel` of the
+/// bounding-box diagonal from its plane; patches smaller than `min_area_rel` of the surface's
+/// area are dropped (a lone triangle of a curved surface is no face to keep flat).
+struct PlanarPatches {
+  Eigen::VectorXi face_patch;            ///< #F patch of each triangle, -1 when in none
+  std::vector<Eigen::Vector3d> normal;   ///< unit normal of each patch
+  std::vector<double> area;              ///< area of each patch
+};
+PlanarPatches planar_patches(const TriMesh& surface, double angle_deg = 1, double dist_rel = 1e-4,
+                             double min_area_rel = 1e-3);
+
+/// The planes each surface vertex must stay in so that the planar patches stay planar while the
+/// vertex moves: up to two independent patch normals as a Slide row (n1, n2 orthonormal), and a
+/// lock where three or more independent planes meet (a corner).  Normals closer than 20 degrees
+/// to the span of those already taken are skipped.
+/// @param[in]     surface  the surface (its vertices are the first rows of slide and locked)
+/// @param[in,out] slide    rows set for the vertices of patches (sized to at least #V by the caller)
+/// @param[in,out] locked   set to 1 at corners
+/// @return the number of vertices constrained
+long long planar_patch_constraints(const TriMesh& surface, const PlanarPatches& patches, Slide& slide,
+                                   std::vector<char>& locked);
 
 }  // namespace hexmag

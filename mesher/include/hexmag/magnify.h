@@ -103,12 +103,23 @@ struct ScaleFieldParams {
     o.max_inner = 300;
     return o;
   }();
+  /// Keep the working surface's planar patches planar: their vertices slide in their planes
+  /// (along the line where two meet, held where three do) instead of being held where the
+  /// factor is 1, so a polyhedral part keeps its outline and the refined region grows by
+  /// compressing the rest (r-adaptation).  Without it a magnified region of a plate bends the
+  /// plate's faces, the grid padding misses their creases and the mesh cuts the part's edges.
+  /// Off by default: on the L-bracket it keeps the geometry (strain energy 0.4% below the finest
+  /// uniform mesh's instead of 2% above) but refines less (error 0.092 at 26,304 dofs against
+  /// 0.088 at 28,398); on the plate the hole's padding, one hex through the fixed thickness,
+  /// comes out coarser (bench/README.md, "hexmag adapt").
+  bool keep_planes = false;
 };
 
 /// Volumetric magnification by a scale field (the adaptive loop's route (b)): each tet t of
 /// `original` should become tet_scale[t] times itself, up to a rotation.  Minimizes the
 /// foldover-free energy of untangle.h with each tet's reference scaled by its factor, over every
-/// vertex except the surface vertices whose tets all keep factor 1 (they stay put); a field
+/// vertex except the surface vertices whose tets all keep factor 1 (they stay put); with
+/// keep_planes, the vertices of planar surface patches slide in their planes instead.  A field
 /// that is constant gives a pure scaling.  Unlike the ROI boxes, any sizing field becomes a
 /// deformation.
 /// @param[in] original          the tet mesh of the working surface (its first surface_vertices
