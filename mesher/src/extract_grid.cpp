@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <unordered_map>
 
@@ -189,6 +190,19 @@ Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParam
     }
     if (size.size() > 1) {
       const int keep = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+      // Dropping more than a tenth of the core would be a silently wrong mesh, not a repair
+      // (knot.off at 10,000 hexes unmagnified: 4,690 of 6,254 cells lay apart, 388 per mille).
+      long long total = 0;
+      for (const long long n : size) total += n;
+      if (size[keep] < 0.9 * total) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "grid extraction: at h = %.4g the core falls into %zu parts, the largest holding %.0f%% of its "
+                      "cells: parts of the volume are thinner than about two elements (ask for more hexes, or "
+                      "magnify them)",
+                      g.h, size.size(), 100.0 * size[keep] / total);
+        return Status::error(buf);
+      }
       for (long long c = 0; c < g.cells(); ++c)
         if (core[c] && comp[c] != keep) {
           core[c] = 0;

@@ -112,12 +112,16 @@ TEST(ExtractGrid, AxisAlignedBoxKeepsItsEdgesAndCorners) {
 TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
   // a unit sphere and, apart from it, a small one that holds only a few grid cells: those would
   // be a floating block of hexes (six more rigid modes), so they are dropped
-  const TriMesh a = uv_sphere(1.0, 32), b0 = uv_sphere(0.25, 16);
-  TriMesh s;
-  s.V.resize(a.V.rows() + b0.V.rows(), 3);
-  s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(2.0, 0, 0));
-  s.F.resize(a.F.rows() + b0.F.rows(), 3);
-  s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
+  auto two_spheres = [](double r2) {
+    const TriMesh a = uv_sphere(1.0, 32), b0 = uv_sphere(r2, 16);
+    TriMesh s;
+    s.V.resize(a.V.rows() + b0.V.rows(), 3);
+    s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(1.2 + r2, 0, 0));
+    s.F.resize(a.F.rows() + b0.F.rows(), 3);
+    s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
+    return s;
+  };
+  const TriMesh s = two_spheres(0.25);
   TetMesh t;
   ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
   GridParams p;
@@ -125,5 +129,12 @@ TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
   GridHexMesh g;
   ASSERT_TRUE(extract_grid(t, s, p, g).ok());
   EXPECT_GT(g.detached_cells, 0);
-  for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) EXPECT_LT(g.mesh.V(v, 0), 1.5) << "nothing of the small sphere";
+  for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) EXPECT_LT(g.mesh.V(v, 0), 1.1) << "nothing of the small sphere";
+  // two equal spheres: dropping either would lose half the volume, which is an error
+  const TriMesh s2 = two_spheres(1.0);
+  TetMesh t2;
+  ASSERT_TRUE(tetrahedralize(s2, TetParams{}, t2).ok());
+  const Status st = extract_grid(t2, s2, p, g);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("falls into 2 parts, the largest holding 5"), std::string::npos) << st.message();
 }
