@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "fem_setup.h"
+#include "hexmag/adapt/sizing.h"
 #include "hexmag/fem/assemble.h"
 #include "hexmag/fem/solve.h"
 #include "hexmag/fem/stress.h"
@@ -201,6 +202,15 @@ Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_ori
   Status s;
   if (tet_scale.size() == 0) {
     s = run_pipeline(c.seg, pp, out, &stages);
+  } else if (c.route == "boxes") {
+    if (!vm_original) return Status::error("mesh: a scale field needs its tet mesh");
+    Segmentation seg;
+    int rois = 0;
+    StageStats st("ROI clusters");
+    if (!(s = adapt::rois_from_scale(c.seg, *vm_original, tet_scale, adapt::RoiClusterParams{}, seg, &rois))) return s;
+    st.add("rois", rois);
+    stages.push_back(st);
+    s = run_pipeline(seg, pp, out, &stages);
   } else {
     if (!vm_original) return Status::error("mesh: a scale field needs its tet mesh");
     out = PipelineResult{};

@@ -23,6 +23,9 @@ struct AdaptCase {
   SegmentParams segment;  ///< how it was segmented (for automatic ROIs)
   PipelineParams pipeline;
   ScaleFieldParams scale_field;  ///< how a sizing field magnifies the volume (mesh.keep_planes)
+  /// "scale": magnify_by_scale (route (b)); "boxes": the surface clusters that ask for
+  /// refinement become ROIs magnified in their boxes (route (a), rois_from_scale)
+  std::string route = "scale";
   fem::Material material;
   std::string analysis = "static";  ///< "static" (supports and loads) or "modal" (free body)
   int modes = 6;
@@ -54,7 +57,7 @@ struct Analysis {
 Status analyse(const AdaptCase& c, HexMesh& mesh, bool spectra, Analysis& a, std::vector<StageStats>& stages);
 
 /// Mesh the case with a hex budget: uniform (tet_scale empty) or by the scale field on the
-/// tets of `vm_original` (magnify_by_scale).  Errors name the stage.
+/// tets of `vm_original` (magnify_by_scale, or ROI boxes by c.route).  Errors name the stage.
 Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_original, const Eigen::VectorXd& tet_scale,
                  PipelineResult& out, std::vector<StageStats>& stages);
 

@@ -73,8 +73,9 @@ int cmd_adapt(int argc, char** argv) {
   Args args("hexmag adapt CASE.json [-o DIR] [options]",
             "Error-driven adaptive meshing: mesh the case uniformly, solve, estimate the error\n"
             "(Zienkiewicz-Zhu), turn it into a magnification field (equidistribution for Q1),\n"
-            "deform the volume by that field, mesh it uniformly again and map back, so the hexes\n"
-            "shrink where the error was; repeat.  Uniform meshes of the same case are solved\n"
+            "deform the volume by that field (--route scale), or magnify the surface regions that\n"
+            "ask for refinement as ROIs in their boxes (--route boxes, the paper's), mesh it\n"
+            "uniformly again and map back, so the hexes shrink where the error was; repeat.  Uniform meshes of the same case are solved\n"
             "beside it.  Writes DIR/adaptive_K.vtu (error, next factor), convergence.csv, .json and\n"
             "convergence.svg (estimated error against dofs).  Options override the case's \"adapt\"\n"
             "block.");
@@ -86,6 +87,7 @@ int cmd_adapt(int argc, char** argv) {
       .option("growth", "F", "hex budget factor per iteration (1: constant budget)")
       .option("target-error", "E", "stop when the estimated relative error is below E")
       .option("max-scale", "S", "largest magnification factor of the sizing field")
+      .option("route", "scale|boxes", "how the field magnifies the volume (default scale)")
       .option("uniform", "N1,N2,...", "hex counts of the uniform meshes (default: the adaptive budgets and two more)");
   if (!args.parse(argc, argv, 2)) return 0;
   const std::string case_path = args.pos("CASE"), dir = args.str("output");
@@ -110,6 +112,9 @@ int cmd_adapt(int argc, char** argv) {
   if (args.has("growth")) growth = args.number("growth", 1.0, 8.0);
   if (args.has("target-error")) target_error = args.number("target-error", 0.0, 1.0);
   if (args.has("max-scale")) sp.max_scale = args.number("max-scale", 1.0, 10.0);
+  c.route = args.has("route") ? args.str("route") : aj.value("route", c.route);
+  if (c.route != "scale" && c.route != "boxes")
+    return fail(Status::error(case_path + ": adapt: route must be 'scale' or 'boxes', not '" + c.route + "'"));
   if (iterations < 1 || iterations > 50 || start < 100 || growth < 1 || growth > 8 || sp.max_scale < 1 || sp.max_scale > 10)
     return fail(Status::error(case_path + ": adapt: iterations 1-50, start >= 100, growth 1-8, max_scale 1-10 expected"));
   std::vector<long long> budgets;
@@ -165,7 +170,12 @@ int cmd_adapt(int argc, char** argv) {
       tets = res.vm.original;
       first_mesh = res.mesh;
     }
+    // the largest factor the deformation used (the boxes route may have reduced its ROIs')
     r.max_scale = tet_scale.size() ? tet_scale.maxCoeff() : 1.0;
+    if (c.route == "boxes" && tet_scale.size()) {
+      r.max_scale = 1;
+      for (const auto& roi : res.vm.rois) r.max_scale = std::max({r.max_scale, roi.scale_used[0], roi.scale_used[1], roi.scale_used[2]});
+    }
     r.seconds = seconds_since(t0);
     rows.push_back(r);
     print_row(r);

@@ -1,5 +1,6 @@
 #include "hexmag/adapt/sizing.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -122,6 +123,94 @@ Eigen::VectorXd tet_scale_field(const TetMesh& tets, const HexMesh& mesh, const 
         }
   }
   return s.cwiseMax(1.0).cwiseMin(p.max_scale);
+}
+
+Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eigen::VectorXd& tet_scale,
+                       const RoiClusterParams& p, Segmentation& out, int* rois) {
+  out = base;
+  for (auto& g : out.segments) {
+    g.roi = false;
+    g.scale = {1, 1, 1};
+  }
+  if (rois) *rois = 0;
+  const TriMesh& s = base.surface;
+  const Eigen::Index nf = s.F.rows();
+  if (tet_scale.size() != tets.T.rows()) return Status::error("ROI clusters: one factor per tet expected");
+  // each surface face's factor: that of the tet it bounds
+  std::map<std::array<int, 3>, int> face_tet;
+  for (Eigen::Index t = 0; t < tets.T.rows(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      std::array<int, 3> f;
+      for (int j = 0, n = 0; j < 4; ++j)
+        if (j != k) f[n++] = tets.T(t, j);
+      std::sort(f.begin(), f.end());
+      face_tet.emplace(f, static_cast<int>(t));
+    }
+  Eigen::VectorXd factor(nf), area(nf);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    std::array<int, 3> key{s.F(f, 0), s.F(f, 1), s.F(f, 2)};
+    std::sort(key.begin(), key.end());
+    const auto it = face_tet.find(key);
+    if (it == face_tet.end()) return Status::error("ROI clusters: surface face " + std::to_string(f) + " bounds no tet");
+    factor[f] = tet_scale[it->second];
+    const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
+    area[f] = 0.5 * (b - a).cross(c - a).norm();
+  }
+  // edge-connected clusters of the faces that ask for refinement
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
+      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
+    }
+  std::vector<int> cluster(nf, -1);
+  std::vector<double> c_area, c_weighted;
+  for (Eigen::Index f0 = 0; f0 < nf; ++f0) {
+    if (cluster[f0] >= 0 || factor[f0] < p.min_factor) continue;
+    const int id = static_cast<int>(c_area.size());
+    c_area.push_back(0);
+    c_weighted.push_back(0);
+    std::vector<int> stack{static_cast<int>(f0)};
+    cluster[f0] = id;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      c_area[id] += area[f];
+      c_weighted[id] += area[f] * factor[f];
+      for (int k = 0; k < 3; ++k) {
+        const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
+        for (const int g : edge_faces[{std::min(u, v), std::max(u, v)}])
+          if (cluster[g] < 0 && factor[g] >= p.min_factor) {
+            cluster[g] = id;
+            stack.push_back(g);
+          }
+      }
+    }
+  }
+  // the largest clusters above the area floor, largest first (ties by first face: deterministic)
+  const double total = area.sum();
+  std::vector<int> order;
+  for (int c = 0; c < static_cast<int>(c_area.size()); ++c)
+    if (c_area[c] >= p.min_area_fraction * total) order.push_back(c);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c_area[a] > c_area[b]; });
+  if (static_cast<int>(order.size()) > p.max_rois) order.resize(p.max_rois);
+  // a cluster covering the whole surface leaves no base for its box: magnify_volume needs one
+  double kept = 0;
+  for (const int c : order) kept += c_area[c];
+  if (order.empty() || kept >= 0.999 * total) return {};
+  std::vector<int> segment_of(c_area.size(), 0);
+  for (size_t k = 0; k < order.size(); ++k) segment_of[order[k]] = static_cast<int>(k) + 1;
+  for (Eigen::Index f = 0; f < nf; ++f) out.face_segment[f] = cluster[f] >= 0 ? segment_of[cluster[f]] : 0;
+  Status st = segments_from_labels(out);
+  if (!st) return st;
+  for (size_t k = 0; k < order.size(); ++k) {
+    Segment& g = out.segments[k + 1];
+    const double f = c_weighted[order[k]] / c_area[order[k]];
+    g.roi = true;
+    g.scale = {f, f, f};
+  }
+  if (rois) *rois = static_cast<int>(order.size());
+  return {};
 }
 
 }  // namespace hexmag::adapt

@@ -112,3 +112,46 @@ TEST(Sizing, FactorsAreLargestWhereTheErrorIsAndStayInRange) {
   EXPECT_GT(st[near], st[far]);
   EXPECT_LT(st[far], 1.5) << "far from the error the factor stays near 1";
 }
+
+// Route (a): on the generated plate with a factor of 2.5 within radius 2 of the hole's axis,
+// the faces there form one ROI magnified by 2.5, and every other face the base segment.
+TEST(RoiClusters, FacesThatAskForRefinementBecomeOneRoi) {
+  Segmentation seg;
+  seg.surface = plate_with_hole_quarter(5, 1, 0.5, 0.25);
+  const Eigen::Index nf = seg.surface.F.rows();
+  seg.face_medial = Eigen::VectorXd::Ones(nf);
+  seg.vertex_medial = Eigen::VectorXd::Ones(seg.surface.V.rows());
+  seg.face_segment = Eigen::VectorXi::Zero(nf);
+  ASSERT_TRUE(segments_from_labels(seg).ok());
+  TetMesh tets;
+  ASSERT_TRUE(tetrahedralize(seg.surface, TetParams{}, tets).ok());
+  ASSERT_TRUE((tets.V.topRows(seg.surface.V.rows()) - seg.surface.V).isZero()) << "surface vertices first";
+  auto radius = [](const Eigen::Vector3d& c) { return std::hypot(c.x(), c.y()); };
+  Eigen::VectorXd f(tets.T.rows());
+  for (Eigen::Index t = 0; t < tets.T.rows(); ++t) f[t] = radius(tet_centroid(tets, t)) < 2 ? 2.5 : 1.0;
+  Segmentation out;
+  int rois = -1;
+  ASSERT_TRUE(rois_from_scale(seg, tets, f, RoiClusterParams{}, out, &rois).ok());
+  ASSERT_EQ(rois, 1);
+  ASSERT_EQ(out.segments.size(), 2u);
+  EXPECT_FALSE(out.segments[0].roi);
+  EXPECT_TRUE(out.segments[1].roi);
+  EXPECT_NEAR(out.segments[1].scale[0], 2.5, 1e-12);
+  for (Eigen::Index k = 0; k < nf; ++k) {
+    const Eigen::Vector3d c = (seg.surface.V.row(seg.surface.F(k, 0)) + seg.surface.V.row(seg.surface.F(k, 1)) +
+                               seg.surface.V.row(seg.surface.F(k, 2))).transpose() / 3;
+    // a face's tet may reach a little past the circle its centroid lies inside
+    if (radius(c) < 1.6) {
+      EXPECT_EQ(out.face_segment[k], 1) << "face " << k;
+    }
+    if (radius(c) > 2.4) {
+      EXPECT_EQ(out.face_segment[k], 0) << "face " << k;
+    }
+  }
+  // nothing asks for refinement: no ROI, the base unchanged
+  ASSERT_TRUE(rois_from_scale(seg, tets, Eigen::VectorXd::Ones(tets.T.rows()), RoiClusterParams{}, out, &rois).ok());
+  EXPECT_EQ(rois, 0);
+  EXPECT_EQ(out.segments.size(), 1u);
+  // a field on the wrong mesh is an error
+  EXPECT_FALSE(rois_from_scale(seg, tets, Eigen::VectorXd::Ones(3), RoiClusterParams{}, out, &rois).ok());
+}

@@ -31,9 +31,9 @@ const char* kPlate = R"({
   "qoi": {"type": "max_stress", "component": "xx"}
 })";
 
-// mean hex volume of the hexes whose centroid lies within r of the hole's axis, over that of the
-// hexes farther than R
-double far_over_near_size(const std::string& vtu, double r, double R) {
+// mean hex volume of the hexes whose centroid lies within r of the vertical line through
+// (cx, cy) (the hole's axis, the bracket's re-entrant edge), over that of the hexes farther than R
+double far_over_near_size(const std::string& vtu, double r, double R, double cx = 0, double cy = 0) {
   HexMesh m;
   EXPECT_TRUE(read_hex_mesh(vtu, m).ok()) << vtu;
   double vn = 0, vf = 0, nn = 0, nf = 0;
@@ -44,7 +44,7 @@ double far_over_near_size(const std::string& vtu, double r, double R) {
       lo = lo.cwiseMin(m.V.row(m.H(e, k)).transpose());
       hi = hi.cwiseMax(m.V.row(m.H(e, k)).transpose());
     }
-    const double rho = std::hypot(c.x(), c.y()), v = (hi - lo).prod();
+    const double rho = std::hypot(c.x() - cx, c.y() - cy), v = (hi - lo).prod();
     if (rho < r) vn += v, nn += 1;
     if (rho > R) vf += v, nf += 1;
   }
@@ -81,6 +81,35 @@ TEST(CliAdapt, LoopRefinesWhereTheErrorIsAndWritesItsTables) {
   std::ifstream svg(dir + "/convergence.svg");
   std::getline(svg, line);
   EXPECT_EQ(line.rfind("<svg", 0), 0u);
+}
+
+// Route (a): the faces along the bracket's re-entrant edge, where the error is, become an ROI
+// magnified in its box; the hexes there come out smaller.
+TEST(CliAdapt, RoiBoxRouteRefinesTheReentrantEdge) {
+  const std::string c = write_case("adapt_bracket.json", R"({
+    "model": {"shape": "l_bracket", "arm": 2, "width": 1, "t": 0.5, "spacing": 0.05},
+    "mesh": {"target_hex": 1500, "grid_axes": "xyz"},
+    "material": {"E": 1000, "nu": 0.3},
+    "supports": [{"plane": {"axis": "y", "value": 2}, "components": "xyz"}],
+    "loads": [{"type": "traction", "plane": {"axis": "x", "value": 2}, "total_force": [0, -1, 0]}],
+    "qoi": {"type": "strain_energy"},
+    "adapt": {"route": "boxes", "max_scale": 2.5}
+  })");
+  const std::string dir = test::tmp_path("adapt_bracket_out");
+  // (at 800 hexes and triangles of 0.1 the box's factor had to drop to 1.3 for the surface not
+  // to intersect itself, and the refinement did not show)
+  const auto r = run("adapt " + c + " -o " + dir + " --iterations 2 --start 1500 --growth 1.2 --uniform 1500");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = test::read_json(dir + "/convergence.json");
+  ASSERT_EQ(j["rows"].size(), 3u);
+  EXPECT_GT(j["rows"][1]["min_scaled_jacobian"].get<double>(), 0);
+  const double before = far_over_near_size(dir + "/adaptive_0.vtu", 0.3, 0.8, 1, 1);
+  const double after = far_over_near_size(dir + "/adaptive_1.vtu", 0.3, 0.8, 1, 1);
+  EXPECT_LT(before, 2.0) << "uniform";
+  EXPECT_GT(after, 1.8 * before) << "refined at the re-entrant edge";
+  const auto bad = run("adapt " + c + " -o " + dir + " --route magic");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("adapt_bracket.json: adapt: route must be 'scale' or 'boxes', not 'magic'"), std::string::npos) << bad.err;
 }
 
 TEST(CliAdapt, StopsAtTheTargetError) {

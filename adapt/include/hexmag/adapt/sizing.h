@@ -10,6 +10,8 @@
 /// magnified volume, and so h_uniform, grows with the factors).
 #include <Eigen/Core>
 
+#include "hexmag/segment.h"
+#include "hexmag/status.h"
 #include "hexmag/types.h"
 
 namespace hexmag::adapt {
@@ -31,5 +33,26 @@ Eigen::VectorXd tet_scale_field(const TetMesh& tets, const HexMesh& mesh, const 
 
 /// The 6 tets of each hex (for locating points in a hex mesh): tet 6e + k belongs to hex e.
 TetMesh hex_to_tets(const HexMesh& mesh);
+
+/// Route (a) of the loop, the paper's: the working-surface faces whose tet asks for a factor of
+/// at least min_factor, grouped into edge-connected clusters, become ROI segments (every other
+/// face one segment), each magnified by its faces' area-weighted mean factor; magnify_volume
+/// then fits each its box.  Clusters under min_area_fraction of the surface are dropped; only
+/// the max_rois largest are kept.
+struct RoiClusterParams {
+  double min_factor = 1.25;
+  double min_area_fraction = 0.005;
+  int max_rois = 8;
+};
+
+/// @param[in]  base       the working surface's segmentation (its surface is the tets' boundary:
+///                        its vertices are the first rows of tets.V)
+/// @param[in]  tet_scale  #T factors >= 1 on `tets`
+/// @param[out] out        base relabelled: segment 0 the faces outside every cluster, 1..k the
+///                        clusters, which are its ROIs
+/// @return the number of ROIs (0: nothing asks for refinement; out is base without ROIs), or
+///         an error if a surface face belongs to no tet
+Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eigen::VectorXd& tet_scale,
+                       const RoiClusterParams& params, Segmentation& out, int* rois = nullptr);
 
 }  // namespace hexmag::adapt
