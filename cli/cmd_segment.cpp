@@ -33,20 +33,9 @@ int cmd_segment(int argc, char** argv) {
     return 1;
   };
   std::vector<StageStats> stages;
-  StageStats read("read"), seg_stats("segment");
   TriMesh surf;
-  const double t0 = now_seconds();
-  Status s = load_surface(input, surf, SurfaceCheckParams{}, nullptr, &read);
-  if (!s) return fail(s);
-  read.seconds = seconds_since(t0);
-  read.add("faces", surf.F.rows());
-  stages.push_back(read);
-  std::fprintf(stderr, "hexmag segment: remeshing and skeleton of %s...\n", input.c_str());
   Segmentation seg;
-  s = segment_surface(surf, p, seg, &seg_stats);
-  if (!s) return fail(Status::error(input + ": " + s.message()));
-  stages.push_back(seg_stats);
-  s = select_rois(args.str("roi"), args.all("scale"), p, seg);
+  Status s = read_and_segment(input, args, p, "segment", surf, seg, stages);
   if (!s) return fail(s);
 
   std::printf("%s: %zu segments, mean feature size %.5g\n", input.c_str(), seg.segments.size(), seg.mean_feature_size);

@@ -12,4 +12,5 @@ int cmd_mesh(int argc, char** argv);
 int cmd_shape(int argc, char** argv);
 int cmd_adapt(int argc, char** argv);
 int cmd_compare(int argc, char** argv);
+int cmd_polycube(int argc, char** argv);
 }  // namespace hexmag::cli

@@ -25,6 +25,7 @@ const Command kCommands[] = {
     {"solve", hexmag::cli::cmd_solve, "static linear elasticity on a hex mesh from a JSON load case"},
     {"adapt", hexmag::cli::cmd_adapt, "error-driven adaptive loop (mesh, solve, estimate, magnify) beside uniform refinement"},
     {"compare", hexmag::cli::cmd_compare, "uniform against adaptive mesh at the same hex count: quality and FEM against a fine reference"},
+    {"polycube", hexmag::cli::cmd_polycube, "polycube labelling of a surface (the polycube extractor's first step)"},
     {"shape", hexmag::cli::cmd_shape, "write a generated surface (plate with a hole, L-bracket, notched beam, ...)"},
 };
 

@@ -49,8 +49,8 @@ MagnifyOptions read_magnify_options(const Args& args) {
   return o;
 }
 
-Status read_and_segment(const std::string& input, const Args& args, const SegmentParams& sp, const char* command,
-                        TriMesh& surf, Segmentation& seg, std::vector<StageStats>& stages) {
+Status read_and_remesh(const std::string& input, const SegmentParams& sp, const char* command, TriMesh& surf,
+                       Segmentation& seg, std::vector<StageStats>& stages) {
   StageStats read("read");
   const double t0 = now_seconds();
   Status s = load_surface(input, surf, SurfaceCheckParams{}, nullptr, &read);
@@ -62,6 +62,13 @@ Status read_and_segment(const std::string& input, const Args& args, const Segmen
   StageStats seg_stats("segment");
   if (!(s = segment_surface(surf, sp, seg, &seg_stats))) return Status::error(input + ": " + s.message());
   stages.push_back(seg_stats);
+  return {};
+}
+
+Status read_and_segment(const std::string& input, const Args& args, const SegmentParams& sp, const char* command,
+                        TriMesh& surf, Segmentation& seg, std::vector<StageStats>& stages) {
+  const Status s = read_and_remesh(input, sp, command, surf, seg, stages);
+  if (!s) return s;
   return select_rois(args.str("roi"), args.all("scale"), sp, seg);
 }
 

@@ -27,6 +27,11 @@ struct MagnifyOptions {
 void declare_magnify_options(Args& args);  ///< declares the segment options too
 MagnifyOptions read_magnify_options(const Args& args);
 
+/// Read and check the surface, then segment it (no ROIs selected); a record per step is
+/// appended to stages.  Errors name the input.
+Status read_and_remesh(const std::string& input, const SegmentParams& sp, const char* command, TriMesh& surf,
+                       Segmentation& seg, std::vector<StageStats>& stages);
+
 /// Steps 1 and 2 of the pipeline: read and check the surface, segment it, select the ROIs
 /// (--roi, --scale); a record per step is appended to stages.  Errors name the input.
 Status read_and_segment(const std::string& input, const Args& args, const SegmentParams& sp, const char* command,

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "cli/cli_util.h"
 #include "hexmag/io.h"
@@ -146,4 +148,27 @@ TEST(CliSegment, BadInput) {
   EXPECT_NE(r.err.find("--scale"), std::string::npos) << r.err;
   EXPECT_EQ(run("segment " + model("bear") + " --faces 10").code, 2);
   EXPECT_EQ(run("segment " + model("bear") + " --max-scale nan").code, 2);
+}
+
+// hexmag polycube: the public models the polycube issue names get valid labellings, written as
+// a coloured working surface (every face one of the six label colours); bad options fail in a line.
+TEST(CliPolycube, PublicModelsGetValidLabellings) {
+  for (const std::string name : {"bunny00", "bear", "elephant", "pipe"}) {
+    const std::string ply = test::tmp_path(name + "_pc.ply");
+    const CliRun c = run("polycube " + model(name) + " -o " + ply);
+    EXPECT_EQ(c.code, 0) << name << ": " << c.err;
+    EXPECT_NE(c.out.find("a valid polycube labelling"), std::string::npos) << c.out;
+    TriMesh s;
+    ASSERT_TRUE(read_surface(ply, s).ok()) << ply;
+    EXPECT_GT(s.F.rows(), 1000);
+    std::ifstream in(ply);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("property uchar red"), std::string::npos) << "faces coloured by label";
+  }
+  const CliRun bad = run("polycube " + model("bear") + " --axes diagonal");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("--axes must be 'principal' or 'xyz', not 'diagonal'"), std::string::npos) << bad.err;
+  const CliRun missing = run("polycube /nonexistent.off");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("/nonexistent.off"), std::string::npos) << missing.err;
 }

@@ -1,0 +1,69 @@
+// hexmag polycube INPUT: the polycube labelling of a surface (the first step of the polycube
+// extractor, issue 8; the deformation into the polycube and the extraction are not built yet).
+#include <cstdio>
+#include <iostream>
+
+#include "args.h"
+#include "commands.h"
+#include "hexmag/io.h"
+#include "hexmag/polycube.h"
+#include "hexmag/segment.h"
+#include "hexmag/surface_check.h"
+#include "pipeline_options.h"
+#include "report.h"
+
+namespace hexmag::cli {
+
+int cmd_polycube(int argc, char** argv) {
+  Args args("hexmag polycube INPUT [options]",
+            "Polycube labelling of a closed triangle surface, the first step of the polycube\n"
+            "extractor (its deformation and extraction are still to come): the surface is remeshed\n"
+            "to a working resolution, each triangle gets the direction +X, -X, +Y, -Y, +Z or -Z of\n"
+            "the volume's principal axes nearest its normal, a graph cut makes the charts compact,\n"
+            "and the labelling is checked (no chart beside its opposite, corners of three charts on\n"
+            "three axes, four corners or more per chart) and repaired.  Exits 1 when it stays\n"
+            "invalid.");
+  args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
+      .option("output", "FILE", "the working surface coloured by label (.ply or .off)")
+      .option("axes", "principal|xyz", "the frame of the labels", "principal")
+      .option("compactness", "F", "cost of chart boundaries against normal misfit", "1")
+      .option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000");
+  if (!args.parse(argc, argv, 2)) return 0;
+  const std::string input = args.pos("INPUT");
+  auto fail = [&](const Status& s) {
+    std::cerr << "hexmag polycube: " << s.message() << "\n";
+    return 1;
+  };
+  const std::string axes = args.str("axes");
+  if (axes != "principal" && axes != "xyz") return fail(Status::error("--axes must be 'principal' or 'xyz', not '" + axes + "'"));
+  PolycubeLabelParams lp;
+  lp.compactness = args.number("compactness", 0.0, 1000.0);
+  SegmentParams sp;
+  sp.target_faces = static_cast<int>(args.integer("faces", 0, 200000));
+  std::vector<StageStats> stages;
+  TriMesh surf;
+  Segmentation seg;
+  if (const Status s = read_and_remesh(input, sp, "polycube", surf, seg, stages); !s) return fail(s);
+  StageStats lab_stats("label");
+  const Eigen::Matrix3d frame = axes == "xyz" ? Eigen::Matrix3d::Identity() : volume_principal_axes(seg.surface);
+  PolycubeLabeling lab;
+  const Status ls = label_polycube(seg.surface, frame, lp, lab, &lab_stats);
+  stages.push_back(lab_stats);
+  int per_label[6] = {0, 0, 0, 0, 0, 0};
+  for (const int l : lab.chart_label) ++per_label[l];
+  std::printf("%s: %zu charts (+X %d, -X %d, +Y %d, -Y %d, +Z %d, -Z %d), %zu corners, %d repairs: %s\n", input.c_str(),
+              lab.chart_label.size(), per_label[0], per_label[1], per_label[2], per_label[3], per_label[4], per_label[5],
+              lab.corners.size(), lab.repairs, lab.valid() ? "a valid polycube labelling" : lab.problems().c_str());
+  std::printf("%s", format_stage_table(stages).c_str());
+  if (args.has("output")) {
+    static const int kColour[6][3] = {{220, 50, 50}, {120, 20, 20}, {50, 200, 50}, {20, 100, 20}, {60, 90, 230}, {20, 30, 120}};
+    Eigen::MatrixX3i colours(seg.surface.F.rows(), 3);
+    for (Eigen::Index f = 0; f < colours.rows(); ++f)
+      for (int k = 0; k < 3; ++k) colours(f, k) = kColour[lab.label[f]][k];
+    if (const Status s = write_surface(args.str("output"), seg.surface, &colours); !s) return fail(s);
+  }
+  if (!ls) return fail(Status::error(input + ": " + ls.message()));
+  return 0;
+}
+
+}  // namespace hexmag::cli

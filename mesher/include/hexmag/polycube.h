@@ -1,0 +1,65 @@
+#pragma once
+/// @file polycube.h
+/// Polycube labelling (issue 8, step 1; Gregson et al. 2011, Livesu et al. 2013 "PolyCut"):
+/// every triangle of a closed surface gets one of the six directions +X, -X, +Y, -Y, +Z, -Z of
+/// a frame, first the one nearest its normal, then by a graph cut (alpha expansion) trading the
+/// normals' fidelity against short chart boundaries.  A chart is an edge-connected set of
+/// triangles of one label; it becomes one face of the polycube.  A labelling can be a polycube
+/// only if no chart touches a chart of the opposite label, every corner (a vertex where three
+/// or more charts meet) joins exactly three charts of three different axes, and every chart has
+/// at least four corners; the labelling checks this and repairs what it can by relabelling the
+/// offending charts.
+#include <string>
+#include <vector>
+
+#include "hexmag/status.h"
+#include "hexmag/types.h"
+
+namespace hexmag {
+
+/// Labels 0..5: +X, -X, +Y, -Y, +Z, -Z; label l runs along axis l / 2, positive when l is even.
+inline int opposite_label(int l) { return l ^ 1; }
+
+/// The unit direction of label l in `frame` (its columns are the X, Y, Z axes).
+Eigen::Vector3d label_direction(const Eigen::Matrix3d& frame, int l);
+
+struct PolycubeLabelParams {
+  /// Cost of a chart boundary per mean edge length, against the normal misfit 1 - n.d per mean
+  /// triangle area: larger values give fewer, more compact charts.
+  double compactness = 1.0;
+  double min_chart_area = 0.002;  ///< charts under this fraction of the surface area are merged
+  int max_repair_rounds = 30;
+};
+
+struct PolycubeLabeling {
+  Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
+  Eigen::VectorXi label;          ///< #F labels 0..5
+  Eigen::VectorXi chart;          ///< #F chart of each triangle
+  std::vector<int> chart_label;   ///< label of each chart
+  std::vector<double> chart_area;
+  std::vector<int> corners;       ///< surface vertices where three or more charts meet
+  // what keeps the labelling from being a polycube (0 when valid)
+  long long opposite_adjacent = 0;  ///< chart pairs of opposite labels that share an edge
+  long long bad_corners = 0;        ///< corners of more than three charts, or of two on one axis
+  long long few_corner_charts = 0;  ///< charts with fewer than four corners
+  long long small_charts = 0;       ///< charts under min_chart_area
+  int repairs = 0;                  ///< charts relabelled by the repair
+  bool valid() const { return opposite_adjacent == 0 && bad_corners == 0 && few_corner_charts == 0 && small_charts == 0; }
+  /// What is wrong, e.g. "2 charts next to their opposite, 1 corner of 4 charts" ("" when valid).
+  std::string problems() const;
+};
+
+/// The principal axes of the volume a closed, outward surface encloses (its second moments, by
+/// the divergence theorem), largest spread first, as the columns of a rotation.
+Eigen::Matrix3d volume_principal_axes(const TriMesh& surface);
+
+/// Charts, corners and the validity counts of `lab.label` on `surface`.
+void polycube_charts(const TriMesh& surface, double min_chart_area, PolycubeLabeling& lab);
+
+/// Label the surface in `frame`, check the labelling and repair it.
+/// @return error if the surface is empty or the labelling is still not a polycube after the
+///         repair rounds (the message says what is left); `out` holds the last labelling
+Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, const PolycubeLabelParams& params,
+                      PolycubeLabeling& out, StageStats* stats = nullptr);
+
+}  // namespace hexmag

@@ -1,0 +1,280 @@
+#include "hexmag/polycube.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "adapters/cgal_adapters.h"
+#include "hexmag/aabb.h"
+
+namespace hexmag {
+
+namespace {
+
+double face_area(const TriMesh& s, Eigen::Index f) {
+  const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
+  return 0.5 * (b - a).cross(c - a).norm();
+}
+
+// The interior edges of a closed surface as face pairs, with their lengths.
+struct FaceGraph {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  std::vector<double> length;
+};
+
+FaceGraph face_graph(const TriMesh& s) {
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
+      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
+    }
+  FaceGraph g;
+  for (const auto& [e, fs] : edge_faces) {
+    if (fs.size() != 2) continue;
+    g.pairs.emplace_back(static_cast<std::size_t>(fs[0]), static_cast<std::size_t>(fs[1]));
+    g.length.push_back((s.V.row(e.first) - s.V.row(e.second)).norm());
+  }
+  return g;
+}
+
+}  // namespace
+
+Eigen::Vector3d label_direction(const Eigen::Matrix3d& frame, int l) {
+  return (l % 2 == 0 ? 1.0 : -1.0) * frame.col(l / 2);
+}
+
+Eigen::Matrix3d volume_principal_axes(const TriMesh& s) {
+  // signed tets from a point near the surface's centre to each triangle: their volumes, first
+  // and second moments sum to those of the enclosed volume
+  const Eigen::Vector3d o = s.V.colwise().mean().transpose();
+  double vol = 0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const Eigen::Vector3d a = s.V.row(s.F(f, 0)).transpose() - o, b = s.V.row(s.F(f, 1)).transpose() - o,
+                          c = s.V.row(s.F(f, 2)).transpose() - o;
+    const double v = a.dot(b.cross(c)) / 6;
+    const Eigen::Vector3d sum = a + b + c;  // the apex is the origin
+    vol += v;
+    first += v * sum / 4;
+    second += v / 20 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + sum * sum.transpose());
+  }
+  if (!(std::abs(vol) > 0)) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d centre = first / vol;
+  const Eigen::Matrix3d cov = second / vol - centre * centre.transpose();
+  Eigen::Matrix3d R = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().rowwise().reverse();
+  if (R.determinant() < 0) R.col(2) *= -1;
+  return R;
+}
+
+std::string PolycubeLabeling::problems() const {
+  std::string s;
+  auto add = [&](long long n, const char* what) {
+    if (n == 0) return;
+    if (!s.empty()) s += ", ";
+    s += std::to_string(n) + " " + what;
+  };
+  add(opposite_adjacent, "chart pairs of opposite labels side by side");
+  add(bad_corners, "corners not of three charts on three axes");
+  add(few_corner_charts, "charts with fewer than four corners");
+  add(small_charts, "charts too small");
+  return s;
+}
+
+void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& lab) {
+  const Eigen::Index nf = s.F.rows();
+  const FaceGraph g = face_graph(s);
+  std::vector<std::vector<int>> adj(nf);
+  for (const auto& [a, b] : g.pairs) {
+    adj[a].push_back(static_cast<int>(b));
+    adj[b].push_back(static_cast<int>(a));
+  }
+  // charts: edge-connected triangles of one label, numbered by their first triangle
+  lab.chart = Eigen::VectorXi::Constant(nf, -1);
+  lab.chart_label.clear();
+  lab.chart_area.clear();
+  double total = 0;
+  for (Eigen::Index f0 = 0; f0 < nf; ++f0) {
+    total += face_area(s, f0);
+    if (lab.chart[f0] >= 0) continue;
+    const int id = static_cast<int>(lab.chart_label.size());
+    lab.chart_label.push_back(lab.label[f0]);
+    lab.chart_area.push_back(0);
+    std::vector<int> stack{static_cast<int>(f0)};
+    lab.chart[f0] = id;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      lab.chart_area[id] += face_area(s, f);
+      for (const int h : adj[f])
+        if (lab.chart[h] < 0 && lab.label[h] == lab.label[f]) {
+          lab.chart[h] = id;
+          stack.push_back(h);
+        }
+    }
+  }
+  const int nc = static_cast<int>(lab.chart_label.size());
+  // opposite neighbours
+  std::set<std::pair<int, int>> opposite;
+  for (const auto& [a, b] : g.pairs) {
+    const int ca = lab.chart[a], cb = lab.chart[b];
+    if (ca != cb && lab.chart_label[ca] == opposite_label(lab.chart_label[cb])) opposite.insert({std::min(ca, cb), std::max(ca, cb)});
+  }
+  lab.opposite_adjacent = static_cast<long long>(opposite.size());
+  // corners: the charts around each vertex
+  std::vector<std::vector<int>> around(s.V.rows());
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      auto& l = around[s.F(f, k)];
+      if (std::find(l.begin(), l.end(), lab.chart[f]) == l.end()) l.push_back(lab.chart[f]);
+    }
+  lab.corners.clear();
+  lab.bad_corners = 0;
+  std::vector<int> chart_corners(nc, 0);
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+    const auto& cs = around[v];
+    if (cs.size() < 3) continue;
+    lab.corners.push_back(static_cast<int>(v));
+    std::set<int> axes;
+    for (const int c : cs) {
+      axes.insert(lab.chart_label[c] / 2);
+      ++chart_corners[c];
+    }
+    if (cs.size() != 3 || axes.size() != 3) ++lab.bad_corners;
+  }
+  lab.few_corner_charts = 0;
+  lab.small_charts = 0;
+  for (int c = 0; c < nc; ++c) {
+    if (chart_corners[c] < 4) ++lab.few_corner_charts;
+    if (lab.chart_area[c] < min_chart_area * total) ++lab.small_charts;
+  }
+}
+
+Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const PolycubeLabelParams& p, PolycubeLabeling& out,
+                      StageStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::Index nf = s.F.rows();
+  if (nf == 0) return Status::error("polycube labelling: the surface has no triangles");
+  out = PolycubeLabeling{};
+  out.frame = frame;
+  std::vector<Eigen::Vector3d> n(nf);
+  std::vector<double> area(nf);
+  double mean_area = 0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    n[f] = triangle_normal(s.V, s.F, f);
+    area[f] = face_area(s, f);
+    mean_area += area[f] / static_cast<double>(nf);
+  }
+  // 1. graph cut: misfit 1 - n.d per mean triangle area, boundaries per mean edge length
+  const FaceGraph g = face_graph(s);
+  double mean_len = 0;
+  for (const double l : g.length) mean_len += l / static_cast<double>(std::max<size_t>(1, g.length.size()));
+  std::vector<std::vector<double>> cost(6, std::vector<double>(nf));
+  std::vector<std::size_t> labels(nf);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    double best = -2;
+    for (int l = 0; l < 6; ++l) {
+      const double c = n[f].dot(label_direction(frame, l));
+      cost[l][f] = area[f] / mean_area * (1 - c);
+      if (c > best) {
+        best = c;
+        labels[f] = static_cast<std::size_t>(l);
+      }
+    }
+  }
+  std::vector<double> ecost(g.length.size());
+  for (size_t e = 0; e < g.length.size(); ++e) ecost[e] = p.compactness * g.length[e] / mean_len;
+  cgal::alpha_expansion(g.pairs, ecost, cost, labels);
+  out.label.resize(nf);
+  for (Eigen::Index f = 0; f < nf; ++f) out.label[f] = static_cast<int>(labels[f]);
+  polycube_charts(s, p.min_chart_area, out);
+  // 2. repair, one chart a round: the smallest offending chart takes the label of its neighbour
+  // across the longest shared boundary (a merge), or, beside its opposite, the label its normals
+  // fit best among those no neighbour opposes
+  double total = 0;
+  for (const double a : area) total += a;
+  for (int round = 0; round < p.max_repair_rounds && !out.valid(); ++round) {
+    const int nc = static_cast<int>(out.chart_label.size());
+    std::vector<std::map<int, double>> shared(nc);  // chart -> neighbour -> boundary length
+    for (size_t e = 0; e < g.pairs.size(); ++e) {
+      const int a = out.chart[g.pairs[e].first], b = out.chart[g.pairs[e].second];
+      if (a == b) continue;
+      shared[a][b] += g.length[e];
+      shared[b][a] += g.length[e];
+    }
+    std::vector<char> offending(nc, 0), beside_opposite(nc, 0);
+    for (int c = 0; c < nc; ++c) {
+      if (out.chart_area[c] < p.min_chart_area * total) offending[c] = 1;
+      for (const auto& [d, len] : shared[c])
+        if (out.chart_label[d] == opposite_label(out.chart_label[c])) offending[c] = beside_opposite[c] = 1;
+    }
+    {
+      std::vector<int> corner_count(nc, 0);
+      std::vector<std::vector<int>> around(s.V.rows());
+      for (Eigen::Index f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k) {
+          auto& l = around[s.F(f, k)];
+          if (std::find(l.begin(), l.end(), out.chart[f]) == l.end()) l.push_back(out.chart[f]);
+        }
+      for (const int v : out.corners) {
+        std::set<int> axes;
+        for (const int c : around[v]) axes.insert(out.chart_label[c] / 2);
+        for (const int c : around[v]) {
+          ++corner_count[c];
+          if (around[v].size() != 3 || axes.size() != 3) offending[c] = 1;
+        }
+      }
+      for (int c = 0; c < nc; ++c)
+        if (corner_count[c] < 4) offending[c] = 1;
+    }
+    int worst = -1;
+    for (int c = 0; c < nc; ++c)
+      if (offending[c] && (worst < 0 || out.chart_area[c] < out.chart_area[worst])) worst = c;
+    if (worst < 0 || shared[worst].empty()) break;
+    int to = -1;
+    if (beside_opposite[worst]) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (Eigen::Index f = 0; f < nf; ++f)
+        if (out.chart[f] == worst) sum += area[f] * n[f];
+      double best = -1e300;
+      for (int l = 0; l < 6; ++l) {
+        if (l == out.chart_label[worst]) continue;
+        bool opposed = false;
+        for (const auto& [d, len] : shared[worst]) opposed = opposed || out.chart_label[d] == opposite_label(l);
+        const double fit = sum.dot(label_direction(frame, l));
+        if (!opposed && fit > best) {
+          best = fit;
+          to = l;
+        }
+      }
+    }
+    if (to < 0) {
+      double longest = -1;
+      for (const auto& [d, len] : shared[worst])
+        if (len > longest && out.chart_label[d] != opposite_label(out.chart_label[worst])) {
+          longest = len;
+          to = out.chart_label[d];
+        }
+    }
+    if (to < 0) break;
+    for (Eigen::Index f = 0; f < nf; ++f)
+      if (out.chart[f] == worst) out.label[f] = to;
+    ++out.repairs;
+    polycube_charts(s, p.min_chart_area, out);
+  }
+  if (stats) {
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->add("charts", static_cast<double>(out.chart_label.size()));
+    stats->add("corners", static_cast<double>(out.corners.size()));
+    stats->add("repairs", out.repairs);
+  }
+  if (!out.valid()) return Status::error("polycube labelling: " + out.problems() + " after " + std::to_string(out.repairs) + " repairs");
+  return {};
+}
+
+}  // namespace hexmag
