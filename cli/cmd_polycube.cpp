@@ -9,6 +9,7 @@
 #include "hexmag/polycube.h"
 #include "hexmag/segment.h"
 #include "hexmag/surface_check.h"
+#include "hexmag/tetrahedralize.h"
 #include "pipeline_options.h"
 #include "report.h"
 
@@ -25,6 +26,7 @@ int cmd_polycube(int argc, char** argv) {
             "invalid.");
   args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
       .option("output", "FILE", "the working surface coloured by label (.ply or .off)")
+      .option("polycube", "FILE", "also deform the volume into the polycube and write its surface, coloured by label")
       .option("axes", "principal|xyz", "the frame of the labels", "principal")
       .option("compactness", "F", "cost of chart boundaries against normal misfit", "1")
       .option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000");
@@ -55,14 +57,30 @@ int cmd_polycube(int argc, char** argv) {
               lab.chart_label.size(), per_label[0], per_label[1], per_label[2], per_label[3], per_label[4], per_label[5],
               lab.corners.size(), lab.repairs, lab.valid() ? "a valid polycube labelling" : lab.problems().c_str());
   std::printf("%s", format_stage_table(stages).c_str());
-  if (args.has("output")) {
-    static const int kColour[6][3] = {{220, 50, 50}, {120, 20, 20}, {50, 200, 50}, {20, 100, 20}, {60, 90, 230}, {20, 30, 120}};
-    Eigen::MatrixX3i colours(seg.surface.F.rows(), 3);
-    for (Eigen::Index f = 0; f < colours.rows(); ++f)
-      for (int k = 0; k < 3; ++k) colours(f, k) = kColour[lab.label[f]][k];
+  static const int kColour[6][3] = {{220, 50, 50}, {120, 20, 20}, {50, 200, 50}, {20, 100, 20}, {60, 90, 230}, {20, 30, 120}};
+  Eigen::MatrixX3i colours(seg.surface.F.rows(), 3);
+  for (Eigen::Index f = 0; f < colours.rows(); ++f)
+    for (int k = 0; k < 3; ++k) colours(f, k) = kColour[lab.label[f]][k];
+  if (args.has("output"))
     if (const Status s = write_surface(args.str("output"), seg.surface, &colours); !s) return fail(s);
-  }
   if (!ls) return fail(Status::error(input + ": " + ls.message()));
+  if (args.has("polycube")) {
+    std::fprintf(stderr, "hexmag polycube: deforming the volume into the polycube...\n");
+    TetMesh tets;
+    StageStats tet_stats("tetrahedralize"), def_stats("deform");
+    if (const Status s = tetrahedralize(seg.surface, TetParams{}, tets, &tet_stats); !s) return fail(Status::error(input + ": " + s.message()));
+    stages.push_back(tet_stats);
+    PolycubeMap pm;
+    const Status ds = deform_to_polycube(tets, seg.surface.F, lab, PolycubeDeformParams{}, pm, &def_stats);
+    stages.push_back(def_stats);
+    if (pm.polycube.V.rows() != tets.V.rows()) return fail(Status::error(input + ": " + ds.message()));  // no map at all
+    std::printf("%s: polycube of %zu planes, %lld inverted tets, normals within %.1f degrees of their labels before the snap\n",
+                input.c_str(), lab.chart_label.size(), pm.inverted_tets, pm.misfit_deg);
+    std::printf("%s", format_stage_table({def_stats}).c_str());
+    const TriMesh cube{pm.polycube.V.topRows(seg.surface.V.rows()), seg.surface.F};
+    if (const Status s = write_surface(args.str("polycube"), cube, &colours); !s) return fail(s);
+    if (!ds) return fail(Status::error(input + ": " + ds.message()));
+  }
   return 0;
 }
 

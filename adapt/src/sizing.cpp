@@ -137,22 +137,11 @@ Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eige
   const Eigen::Index nf = s.F.rows();
   if (tet_scale.size() != tets.T.rows()) return Status::error("ROI clusters: one factor per tet expected");
   // each surface face's factor: that of the tet it bounds
-  std::map<std::array<int, 3>, int> face_tet;
-  for (Eigen::Index t = 0; t < tets.T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) {
-      std::array<int, 3> f;
-      for (int j = 0, n = 0; j < 4; ++j)
-        if (j != k) f[n++] = tets.T(t, j);
-      std::sort(f.begin(), f.end());
-      face_tet.emplace(f, static_cast<int>(t));
-    }
+  const std::vector<int> tet_of = face_tets(tets, s.F);
   Eigen::VectorXd factor(nf), area(nf);
   for (Eigen::Index f = 0; f < nf; ++f) {
-    std::array<int, 3> key{s.F(f, 0), s.F(f, 1), s.F(f, 2)};
-    std::sort(key.begin(), key.end());
-    const auto it = face_tet.find(key);
-    if (it == face_tet.end()) return Status::error("ROI clusters: surface face " + std::to_string(f) + " bounds no tet");
-    factor[f] = tet_scale[it->second];
+    if (tet_of[f] < 0) return Status::error("ROI clusters: surface face " + std::to_string(f) + " bounds no tet");
+    factor[f] = tet_scale[tet_of[f]];
     const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
     area[f] = 0.5 * (b - a).cross(c - a).norm();
   }

@@ -191,7 +191,7 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
   // the start), so a polyhedral part keeps its faces and creases, which the grid padding finds;
   // the refined region grows by compressing the rest of the part in its fixed outline.
   std::vector<char> locked(original.V.rows(), 0);
-  Slide slide{Eigen::MatrixX3d::Zero(original.V.rows(), 3), Eigen::MatrixX3d::Zero(original.V.rows(), 3)};
+  Slide slide{Eigen::MatrixX3d::Zero(original.V.rows(), 3), Eigen::MatrixX3d::Zero(original.V.rows(), 3), {}};
   long long plane_vertices = 0;
   if (p.keep_planes) {
     const TriMesh surface{original.V.topRows(surface_vertices), surface_faces};

@@ -80,7 +80,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       if (feature[v] == 2 && creases.closest_corner(x) <= 0.5 * hv[v]) kind[v] = held[v] = 2;
       else if (feature[v] >= 1 && creases.closest(x) <= 0.5 * hv[v]) kind[v] = 1;
     }
-  Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3)};
+  Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), {}};
   auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
     int f = -1;
     tree.squared_distance(x, &cp, &f);

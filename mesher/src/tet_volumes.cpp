@@ -1,4 +1,7 @@
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <map>
 
 #include "hexmag/tetrahedralize.h"
 
@@ -18,6 +21,25 @@ Eigen::Vector3d tet_centroid(const TetMesh& t, Eigen::Index i) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int k = 0; k < 4; ++k) c += t.V.row(t.T(i, k)).transpose();
   return c / 4;
+}
+
+std::vector<int> face_tets(const TetMesh& t, const Eigen::MatrixX3i& faces) {
+  std::map<std::array<int, 3>, int> tet_of;
+  for (Eigen::Index i = 0; i < t.T.rows(); ++i)
+    for (int k = 0; k < 4; ++k) {
+      std::array<int, 3> f;
+      for (int j = 0, n = 0; j < 4; ++j)
+        if (j != k) f[n++] = t.T(i, j);
+      std::sort(f.begin(), f.end());
+      tet_of.emplace(f, static_cast<int>(i));
+    }
+  std::vector<int> out(faces.rows(), -1);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    std::array<int, 3> key{faces(f, 0), faces(f, 1), faces(f, 2)};
+    std::sort(key.begin(), key.end());
+    if (const auto it = tet_of.find(key); it != tet_of.end()) out[f] = it->second;
+  }
+  return out;
 }
 
 }  // namespace hexmag

@@ -123,12 +123,39 @@ long long lbfgs(const Energy& energy, const std::vector<char>& locked, const Sli
                 int memory, Eigen::MatrixX3d& V) {
   // the gradient restricted to the free directions: locked rows vanish, sliding rows lose their
   // normal component, so every L-BFGS direction (a combination of such gradients) keeps to them
+  // Tied coordinates get their group's mean (the projection onto "all equal"); a group with a
+  // locked member none.
+  const bool tied = slide && slide->tie.rows() == V.rows();
+  int groups = 0;
+  std::vector<char> group_locked;
+  if (tied) {
+    groups = slide->tie.size() ? slide->tie.maxCoeff() + 1 : 0;
+    group_locked.assign(groups, 0);
+    if (!locked.empty())
+      for (Eigen::Index i = 0; i < V.rows(); ++i)
+        for (int k = 0; k < 3; ++k)
+          if (locked[i] && slide->tie(i, k) >= 0) group_locked[slide->tie(i, k)] = 1;
+  }
+  std::vector<double> gsum(groups), gcount(groups);
   auto mask = [&](Eigen::MatrixX3d& g) {
-    if (slide)
+    if (slide && slide->n1.rows() == g.rows())
       for (Eigen::Index i = 0; i < g.rows(); ++i) {
         g.row(i) -= g.row(i).dot(slide->n1.row(i)) * slide->n1.row(i);
         g.row(i) -= g.row(i).dot(slide->n2.row(i)) * slide->n2.row(i);
       }
+    if (tied) {
+      std::fill(gsum.begin(), gsum.end(), 0.0);
+      std::fill(gcount.begin(), gcount.end(), 0.0);
+      for (Eigen::Index i = 0; i < g.rows(); ++i)
+        for (int k = 0; k < 3; ++k)
+          if (const int t = slide->tie(i, k); t >= 0) {
+            gsum[t] += g(i, k);
+            gcount[t] += 1;
+          }
+      for (Eigen::Index i = 0; i < g.rows(); ++i)
+        for (int k = 0; k < 3; ++k)
+          if (const int t = slide->tie(i, k); t >= 0) g(i, k) = group_locked[t] ? 0.0 : gsum[t] / gcount[t];
+    }
     if (locked.empty()) return;
     for (Eigen::Index i = 0; i < g.rows(); ++i)
       if (locked[i]) g.row(i).setZero();

@@ -9,6 +9,7 @@
 #include "hexmag/polycube.h"
 #include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
+#include "hexmag/tetrahedralize.h"
 #include "test_util.h"
 
 using namespace hexmag;
@@ -84,4 +85,53 @@ TEST(PolycubeLabel, InvalidLabellingsAreCounted) {
   EXPECT_FALSE(lab.valid());
   EXPECT_EQ(lab.opposite_adjacent, 1) << "the -Z triangle touches the +Z one";
   EXPECT_NE(lab.problems().find("opposite"), std::string::npos) << lab.problems();
+}
+
+namespace {
+
+// Label and deform a closed surface; the polycube's charts must be planar and no tet inverted.
+PolycubeMap deform(const TriMesh& s, const Eigen::Matrix3d& frame, PolycubeLabeling& lab) {
+  TetMesh tets;
+  EXPECT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  EXPECT_TRUE(label_polycube(s, frame, PolycubeLabelParams{}, lab).ok());
+  PolycubeMap pm;
+  StageStats st("polycube");
+  const Status status = deform_to_polycube(tets, s.F, lab, PolycubeDeformParams{}, pm, &st);
+  EXPECT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(pm.inverted_tets, 0);
+  const Eigen::VectorXd vol = tet_volumes(pm.polycube);
+  EXPECT_GT(vol.minCoeff(), 0);
+  EXPECT_LT(pm.plane_error, 1e-9);
+  return pm;
+}
+
+}  // namespace
+
+TEST(PolycubeDeform, SphereBecomesABoxOfSixPlanes) {
+  const TriMesh s = uv_sphere(1.0, 32);
+  PolycubeLabeling lab;
+  const PolycubeMap pm = deform(s, Eigen::Matrix3d::Identity(), lab);
+  ASSERT_EQ(pm.chart_offset.size(), 6u);
+  // +X and -X planes (and so on) a similar distance apart: a cube-like box
+  double width[3] = {0, 0, 0};
+  for (size_t c = 0; c < 6; ++c) width[lab.chart_label[c] / 2] += (lab.chart_label[c] % 2 == 0 ? 1 : -1) * pm.chart_offset[c];
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(width[k], 1.0) << "axis " << k;
+    EXPECT_LT(width[k], 2.0) << "axis " << k;
+  }
+  // every surface vertex lies on the box: on one of the six planes
+  const Eigen::MatrixX3d X = pm.polycube.V.topRows(s.V.rows());
+  for (Eigen::Index v = 0; v < X.rows(); ++v) {
+    double nearest = 1e300;
+    for (size_t c = 0; c < 6; ++c) nearest = std::min(nearest, std::abs(X(v, lab.chart_label[c] / 2) - pm.chart_offset[c]));
+    EXPECT_LT(nearest, 1e-9) << "vertex " << v;
+  }
+}
+
+TEST(PolycubeDeform, SphereWithCylinderInARotatedFrame) {
+  TriMesh s = sphere_with_cylinder(1, 0.3, 1, 32);
+  ASSERT_TRUE(check_surface("shape", s, SurfaceCheckParams{}).ok());
+  PolycubeLabeling lab;
+  const PolycubeMap pm = deform(s, volume_principal_axes(s), lab);
+  EXPECT_EQ(pm.chart_offset.size(), lab.chart_label.size());
 }

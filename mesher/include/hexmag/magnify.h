@@ -95,14 +95,7 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mparams, con
 struct ScaleFieldParams {
   /// The deformation's energy: corner energies of every tet against its original shape scaled
   /// by its factor.  theta 0.5 weighs volume (the factor) as much as shape.
-  UntangleOptions untangle = [] {
-    UntangleOptions o;
-    o.theta = 0.5;
-    o.stop_when_untangled = false;
-    o.max_outer = 12;
-    o.max_inner = 300;
-    return o;
-  }();
+  UntangleOptions untangle = shape_options(0.5, 12, 300);
   /// Keep the working surface's planar patches planar: their vertices slide in their planes
   /// (along the line where two meet, held where three do) instead of being held where the
   /// factor is 1, so a polyhedral part keeps its outline and the refined region grows by

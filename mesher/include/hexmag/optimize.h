@@ -29,13 +29,7 @@ struct OptimizeParams {
   /// public models the attempts that end valid keep at most 30% after that round (anchor: 37 of
   /// 125; bunny00: 2 of 108), elephant's hopeless one 79% (287 of 362, then 60 s for nothing).
   double give_up_fraction = 0;
-  UntangleOptions untangle = [] {
-    UntangleOptions o;
-    o.stop_when_untangled = false;  // go on improving the shapes
-    o.max_outer = 8;
-    o.max_inner = 100;
-    return o;
-  }();
+  UntangleOptions untangle = shape_options(UntangleOptions{}.theta, 8, 100);  // go on improving the shapes
 };
 
 struct OptimizeReport {

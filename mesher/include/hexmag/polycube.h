@@ -14,6 +14,7 @@
 
 #include "hexmag/status.h"
 #include "hexmag/types.h"
+#include "hexmag/untangle.h"
 
 namespace hexmag {
 
@@ -61,5 +62,32 @@ void polycube_charts(const TriMesh& surface, double min_chart_area, PolycubeLabe
 ///         repair rounds (the message says what is left); `out` holds the last labelling
 Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, const PolycubeLabelParams& params,
                       PolycubeLabeling& out, StageStats* stats = nullptr);
+
+/// Deformation of a tet mesh into its polycube (issue 8, step 2; Gregson et al. 2011): rounds in
+/// which every boundary triangle's normal is turned to its label's direction, the rotations
+/// spread into the volume and the positions follow by a Poisson solve (each tet's deformation
+/// gradient as near its rotation as the mesh allows); then the exact step: every chart's vertices
+/// get one coordinate along its axis, tied so that they move as one, and the foldover-free energy
+/// against the original tets removes the inversions and distortion the snap caused.
+struct PolycubeDeformParams {
+  int rounds = 20;     ///< rotation rounds
+  int smoothing = 30;  ///< Gauss-Seidel sweeps spreading the boundary tets' rotations inwards
+  double step = 1.0;   ///< fraction of the turn taken per round
+  UntangleOptions untangle = shape_options(0.5, 20, 300);
+};
+
+struct PolycubeMap {
+  TetMesh polycube;                  ///< the tets deformed into the polycube, in the frame's coordinates
+  std::vector<double> chart_offset;  ///< per chart: the coordinate of its plane along its axis
+  long long inverted_tets = 0;
+  double plane_error = 0;            ///< largest distance of a chart's vertex from its plane
+  double misfit_deg = 0;             ///< largest angle of a triangle to its label after the rounds
+};
+
+/// @param[in] tets              the volume (its first surface_vertices vertices are the surface's)
+/// @param[in] surface_faces     its boundary triangles, labelled by `lab`
+/// @return error if a tet stays inverted (the map is then no map) or the labelling is no polycube
+Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& surface_faces, const PolycubeLabeling& lab,
+                          const PolycubeDeformParams& params, PolycubeMap& out, StageStats* stats = nullptr);
 
 }  // namespace hexmag

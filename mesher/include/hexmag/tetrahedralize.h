@@ -1,6 +1,8 @@
 #pragma once
 /// @file tetrahedralize.h
 /// Tetrahedral mesh of the volume inside a closed surface (TetGen 1.5, constrained Delaunay).
+#include <vector>
+
 #include "hexmag/status.h"
 #include "hexmag/types.h"
 
@@ -30,5 +32,9 @@ Eigen::VectorXd tet_volumes(const TetMesh& tets);
 
 /// Centroid of tet t (mean of its four corners).
 Eigen::Vector3d tet_centroid(const TetMesh& tets, Eigen::Index t);
+
+/// The tet each triangle of `faces` (vertex indices into tets.V) bounds, -1 for a triangle that
+/// is no tet's face; the tets' boundary triangles bound one tet each.
+std::vector<int> face_tets(const TetMesh& tets, const Eigen::MatrixX3i& faces);
 
 }  // namespace hexmag

@@ -49,6 +49,17 @@ struct UntangleOptions {
   bool stop_when_untangled = true;
 };
 
+/// Options that go on improving the shapes after untangling, with the volume weight theta and
+/// caps of max_outer eps updates of max_inner L-BFGS iterations each.
+inline UntangleOptions shape_options(double theta, int max_outer, int max_inner) {
+  UntangleOptions o;
+  o.theta = theta;
+  o.stop_when_untangled = false;
+  o.max_outer = max_outer;
+  o.max_inner = max_inner;
+  return o;
+}
+
 struct UntangleReport {
   long long inverted_before = 0, inverted_after = 0;  ///< corners with det J <= 0
   double min_det_before = 0, min_det_after = 0;
@@ -57,9 +68,14 @@ struct UntangleReport {
 };
 
 /// Vertices that may only move in a plane (n1: its normal) or along a line (n1 and n2: two
-/// orthogonal normals of the line); zero rows leave a direction free.
+/// orthogonal normals of the line); zero rows leave a direction free.  Coordinates may also be
+/// tied into groups that move as one.
 struct Slide {
-  Eigen::MatrixX3d n1, n2;  ///< #V x 3 unit vectors (or zero)
+  Eigen::MatrixX3d n1, n2;  ///< #V x 3 unit vectors (or zero), or empty
+  /// Empty, or #V x 3 group ids: coordinate k of vertex v belongs to group tie(v, k) (-1: none),
+  /// and the coordinates of a group move together, so those that start equal stay equal (the
+  /// faces of a polycube, each in its plane x_k = d).  A group with a locked vertex stays put.
+  Eigen::MatrixX3i tie;
 };
 
 /// An optional fitting term added to the energy: sum_v weight[v] |x_v - target.row(v)|^2 (a
