@@ -75,7 +75,8 @@ int cmd_mesh(int argc, char** argv) {
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3")
-      .option("fit-weight", "W", "pull of the surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md)", "0");
+      .option("fit-weight", "W", "pull of the surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md)", "0")
+      .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (helps the plate with a hole, breaks fandisk and anchor: see bench/README.md)");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
   const MagnifyOptions opts = read_magnify_options(args);
@@ -88,6 +89,7 @@ int cmd_mesh(int argc, char** argv) {
   if (args.str("grid-axes") != "principal" && args.str("grid-axes") != "xyz")
     throw UsageError("--grid-axes: 'principal' or 'xyz' expected, not '" + args.str("grid-axes") + "'");
   gp.principal_axes = args.str("grid-axes") == "principal";
+  gp.pillow_patches = args.has("pillow");
   if (args.str("extractor") != "grid") throw UsageError("--extractor: only 'grid' is available");
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string ext = file_extension(output);

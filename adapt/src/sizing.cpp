@@ -146,12 +146,7 @@ Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eige
     area[f] = 0.5 * (b - a).cross(c - a).norm();
   }
   // edge-connected clusters of the faces that ask for refinement
-  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
-  for (Eigen::Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
-    }
+  const auto edge_faces = edge_faces_of(s.F);
   std::vector<int> cluster(nf, -1);
   std::vector<double> c_area, c_weighted;
   for (Eigen::Index f0 = 0; f0 < nf; ++f0) {
@@ -168,7 +163,7 @@ Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eige
       c_weighted[id] += area[f] * factor[f];
       for (int k = 0; k < 3; ++k) {
         const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-        for (const int g : edge_faces[{std::min(u, v), std::max(u, v)}])
+        for (const int g : edge_faces.at({std::min(u, v), std::max(u, v)}))
           if (cluster[g] < 0 && factor[g] >= p.min_factor) {
             cluster[g] = id;
             stack.push_back(g);

@@ -183,4 +183,14 @@ double TriangleTree::ray_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   return best;
 }
 
+std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::MatrixX3i& F) {
+  std::map<std::pair<int, int>, std::vector<int>> out;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = F(f, k), v = F(f, (k + 1) % 3);
+      out[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
+    }
+  return out;
+}
+
 }  // namespace hexmag

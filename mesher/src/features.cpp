@@ -10,12 +10,7 @@ namespace hexmag {
 
 FeatureEdges::FeatureEdges(const TriMesh& s, double angle_deg) {
   const double cos_max = std::cos(angle_deg * std::acos(-1.0) / 180.0);
-  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
-  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
-    }
+  const auto edge_faces = edge_faces_of(s.F);
   auto normal = [&](int f) { return triangle_normal(s.V, s.F, f); };
   std::map<int, int> valence;
   std::vector<Eigen::Vector3d> lo, hi;
@@ -78,12 +73,7 @@ PlanarPatches planar_patches(const TriMesh& s, double angle_deg, double dist_rel
   if (nf == 0) return out;
   const double cos_max = std::cos(angle_deg * std::acos(-1.0) / 180.0);
   const double tol = dist_rel * (s.V.colwise().maxCoeff() - s.V.colwise().minCoeff()).norm();
-  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
-  for (Eigen::Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
-    }
+  const auto edge_faces = edge_faces_of(s.F);
   std::vector<Eigen::Vector3d> n(nf);
   std::vector<double> a(nf);
   double total = 0;
@@ -119,7 +109,7 @@ PlanarPatches planar_patches(const TriMesh& s, double angle_deg, double dist_rel
       members.push_back(f);
       for (int k = 0; k < 3; ++k) {
         const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-        for (const int g : edge_faces[{std::min(u, v), std::max(u, v)}])
+        for (const int g : edge_faces.at({std::min(u, v), std::max(u, v)}))
           if (label[g] < 0 && fits(g)) {
             label[g] = next;
             stack.push_back(g);

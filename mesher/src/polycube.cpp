@@ -27,12 +27,7 @@ struct FaceGraph {
 };
 
 FaceGraph face_graph(const TriMesh& s) {
-  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
-  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-      edge_faces[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
-    }
+  const auto edge_faces = edge_faces_of(s.F);
   FaceGraph g;
   for (const auto& [e, fs] : edge_faces) {
     if (fs.size() != 2) continue;

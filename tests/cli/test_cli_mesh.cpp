@@ -59,6 +59,27 @@ TEST(CliMesh, NoRoiGivesAUniformMesh) {
   }
 }
 
+// --pillow (experimental): the plate's hole crease circle, oblique to the grid over most of
+// its length, runs along boundary edges once the padding is pillowed by surface patch; the
+// plain padding cuts it (measured: 1.38 against 9.56 per mille at 4,500 hexes asked).
+TEST(CliMesh, PillowingKeepsAnObliqueCrease) {
+  const std::string off = test::tmp_path("pillow_plate.off");
+  ASSERT_EQ(run("shape plate_with_hole -o " + off + " --set t=0.5").code, 0);
+  auto hausdorff = [&](const std::string& extra, const std::string& name) {
+    const std::string out = test::tmp_path(name + ".vtu");
+    const CliRun c = run("mesh " + off + " -o " + out + " --roi none --target-hex 4500 --grid-axes xyz " + extra);
+    EXPECT_EQ(c.code, 0) << c.err;
+    const nlohmann::json j = read_json(test::tmp_path(name + ".report.json"));
+    EXPECT_EQ(j["quality"]["inverted_count"].get<long long>(), 0);
+    EXPECT_GT(j["quality"]["min_scaled_jacobian"].get<double>(), 0.3);
+    EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 4500.0, 0.15 * 4500) << name;
+    return j["quality"]["hausdorff_permille"].get<double>();
+  };
+  const double plain = hausdorff("", "plate_plain"), pillowed = hausdorff("--pillow", "plate_pillowed");
+  EXPECT_LT(pillowed, 3.0);
+  EXPECT_GT(plain, 2 * pillowed) << "the plain padding cuts the crease";
+}
+
 TEST(CliMesh, BadOptionsAreUsageErrors) {
   EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --target-hex 5").code, 2);

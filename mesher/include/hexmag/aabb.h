@@ -3,6 +3,8 @@
 /// Bounding-volume hierarchy over triangles for closest-point queries (Hausdorff distance,
 /// projection onto a surface).  Eigen only.
 #include <Eigen/Core>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace hexmag {
@@ -14,6 +16,9 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
 /// Unit normal of triangle f of (V, F): (b - a) x (c - a), normalized (outward for an outward
 /// surface).
 Eigen::Vector3d triangle_normal(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, Eigen::Index f);
+
+/// The triangles around each edge of a triangle set: (smaller vertex, larger vertex) -> faces.
+std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::MatrixX3i& F);
 
 /// Median-split bounding-volume hierarchy over items given by their boxes; leaves hold at most
 /// 4 items, split along the widest spread of the items' centres.

@@ -20,6 +20,10 @@ struct GridParams {
   /// Orient the grid by the volume's principal axes; false: along x, y, z (for parts whose faces
   /// are axis-aligned, as the generated plate and bracket are: their principal axes are diagonal).
   bool principal_axes = true;
+  /// Pillow the padding by surface patch (the triangles between creases), so creases in any
+  /// direction can run along boundary edges; the crease and corner vertices then come from the
+  /// patches instead of the parallelogram completion.  No effect on a surface without creases.
+  bool pillow_patches = false;
 };
 
 struct GridHexMesh {
@@ -33,6 +37,7 @@ struct GridHexMesh {
   std::vector<char> feature;
   double h = 0;
   long long feature_vertices = 0;  ///< outer vertices put on creases and corners
+  long long pillow_hexes = 0;      ///< hexes the pillowing by patch added
   long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
   long long detached_cells = 0;  ///< core cells dropped for lying apart from its largest part
 };
