@@ -202,10 +202,10 @@ Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_ori
   PipelineParams pp = c.pipeline;
   pp.grid.target_hexes = target_hex;
   Status s;
+  if (tet_scale.size() > 0 && !vm_original) return Status::error("mesh: a scale field needs its tet mesh");
   if (tet_scale.size() == 0) {
     s = run_pipeline(c.seg, pp, out, &stages);
   } else if (c.route == "boxes") {
-    if (!vm_original) return Status::error("mesh: a scale field needs its tet mesh");
     Segmentation seg;
     int rois = 0;
     StageStats st("ROI clusters");
@@ -214,7 +214,6 @@ Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_ori
     stages.push_back(st);
     s = run_pipeline(seg, pp, out, &stages);
   } else {
-    if (!vm_original) return Status::error("mesh: a scale field needs its tet mesh");
     out = PipelineResult{};
     StageStats st("magnify by scale");
     s = magnify_by_scale(*vm_original, c.seg.surface.F, c.seg.surface.V.rows(), tet_scale, c.scale_field, out.vm, &st);

@@ -2,9 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <map>
 #include <numeric>
 
 #include "hexmag/map_back.h"
@@ -89,20 +87,7 @@ Eigen::VectorXd tet_scale_field(const TetMesh& tets, const HexMesh& mesh, const 
     locator.locate(tet_centroid(tets, t), k, bary);
     s[t] = hex_scale[k / 6];
   }
-  // face adjacency
-  std::map<std::array<int, 3>, int> first;
-  std::vector<std::vector<int>> nbr(nt);
-  static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
-  for (Eigen::Index t = 0; t < nt; ++t)
-    for (const auto& f : kFace) {
-      std::array<int, 3> key = {tets.T(t, f[0]), tets.T(t, f[1]), tets.T(t, f[2])};
-      std::sort(key.begin(), key.end());
-      auto [it, fresh] = first.emplace(key, static_cast<int>(t));
-      if (!fresh) {
-        nbr[t].push_back(it->second);
-        nbr[it->second].push_back(static_cast<int>(t));
-      }
-    }
+  const std::vector<std::vector<int>> nbr = tet_neighbors(tets);
   for (int sweep = 0; sweep < p.smoothing; ++sweep) {
     Eigen::VectorXd next = s;
     for (Eigen::Index t = 0; t < nt; ++t) {
@@ -146,31 +131,15 @@ Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eige
     area[f] = 0.5 * (b - a).cross(c - a).norm();
   }
   // edge-connected clusters of the faces that ask for refinement
-  const auto edge_faces = edge_faces_of(s.F);
-  std::vector<int> cluster(nf, -1);
-  std::vector<double> c_area, c_weighted;
-  for (Eigen::Index f0 = 0; f0 < nf; ++f0) {
-    if (cluster[f0] >= 0 || factor[f0] < p.min_factor) continue;
-    const int id = static_cast<int>(c_area.size());
-    c_area.push_back(0);
-    c_weighted.push_back(0);
-    std::vector<int> stack{static_cast<int>(f0)};
-    cluster[f0] = id;
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
-      c_area[id] += area[f];
-      c_weighted[id] += area[f] * factor[f];
-      for (int k = 0; k < 3; ++k) {
-        const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-        for (const int g : edge_faces.at({std::min(u, v), std::max(u, v)}))
-          if (cluster[g] < 0 && factor[g] >= p.min_factor) {
-            cluster[g] = id;
-            stack.push_back(g);
-          }
-      }
+  int clusters = 0;
+  const std::vector<int> cluster = face_components(
+      s.F, [&](int f) { return factor[f] >= p.min_factor; }, [](int, int) { return true; }, &clusters);
+  std::vector<double> c_area(clusters, 0), c_weighted(clusters, 0);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    if (cluster[f] >= 0) {
+      c_area[cluster[f]] += area[f];
+      c_weighted[cluster[f]] += area[f] * factor[f];
     }
-  }
   // the largest clusters above the area floor, largest first (ties by first face: deterministic)
   const double total = area.sum();
   std::vector<int> order;

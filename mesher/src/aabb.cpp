@@ -183,6 +183,11 @@ double TriangleTree::ray_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   return best;
 }
 
+Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  return a + std::clamp((p - a).dot(d) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0) * d;
+}
+
 std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::MatrixX3i& F) {
   std::map<std::pair<int, int>, std::vector<int>> out;
   for (Eigen::Index f = 0; f < F.rows(); ++f)
@@ -191,6 +196,34 @@ std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::Matri
       out[{std::min(u, v), std::max(u, v)}].push_back(static_cast<int>(f));
     }
   return out;
+}
+
+std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::function<bool(int)>& member,
+                                 const std::function<bool(int, int)>& joins, int* count) {
+  const auto edge_faces = edge_faces_of(F);
+  std::vector<int> comp(F.rows(), -1);
+  int next = 0;
+  std::vector<int> stack;
+  for (Eigen::Index f0 = 0; f0 < F.rows(); ++f0) {
+    if (comp[f0] >= 0 || !member(static_cast<int>(f0))) continue;
+    stack.assign(1, static_cast<int>(f0));
+    comp[f0] = next;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const int u = F(f, k), v = F(f, (k + 1) % 3);
+        for (const int g : edge_faces.at({std::min(u, v), std::max(u, v)}))
+          if (comp[g] < 0 && member(g) && joins(f, g)) {
+            comp[g] = next;
+            stack.push_back(g);
+          }
+      }
+    }
+    ++next;
+  }
+  if (count) *count = next;
+  return comp;
 }
 
 }  // namespace hexmag

@@ -73,29 +73,10 @@ HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& pts, const std::vector<s
 // crease_deg), numbered by their first triangle.
 std::vector<int> surface_patches(const TriMesh& s, double crease_deg, int& count) {
   const double cos_max = std::cos(crease_deg * std::acos(-1.0) / 180.0);
-  const auto edge_faces = edge_faces_of(s.F);
-  std::vector<int> patch(s.F.rows(), -1);
-  count = 0;
-  for (Eigen::Index f0 = 0; f0 < s.F.rows(); ++f0) {
-    if (patch[f0] >= 0) continue;
-    std::vector<int> stack{static_cast<int>(f0)};
-    patch[f0] = count;
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
-      const Eigen::Vector3d nf = triangle_normal(s.V, s.F, f);
-      for (int k = 0; k < 3; ++k) {
-        const int u = s.F(f, k), v = s.F(f, (k + 1) % 3);
-        for (const int g : edge_faces.at({std::min(u, v), std::max(u, v)}))
-          if (patch[g] < 0 && triangle_normal(s.V, s.F, g).dot(nf) >= cos_max) {
-            patch[g] = count;
-            stack.push_back(g);
-          }
-      }
-    }
-    ++count;
-  }
-  return patch;
+  std::vector<Eigen::Vector3d> n(s.F.rows());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) n[f] = triangle_normal(s.V, s.F, f);
+  return face_components(
+      s.F, [](int) { return true; }, [&](int f, int g) { return n[g].dot(n[f]) >= cos_max; }, &count);
 }
 
 // Pillowing by surface patch: the padding hexes whose boundary face lies on patch P are shrunk
@@ -173,6 +154,121 @@ long long pillow_by_patch(int patches, std::vector<Eigen::Vector3d>& pts, std::v
       if (x == -2) x = -1;
   }
   return added;
+}
+
+// Pillowing by surface patch of the padding (GridParams::pillow_patches): the padding hexes
+// take the patch nearest their outer face, are pillowed patch by patch, and the boundary
+// vertices between two patches go on their crease, among three on their corner (within an
+// element h).  Sets out.mesh, on_surface, feature, feature_vertices and pillow_hexes.
+void pillow_padding(const TriMesh& surface, const TriangleTree& tree, const std::vector<int>& patch, int patches,
+                    long long core_hexes, double h, std::vector<Eigen::Vector3d>& pts,
+                    std::vector<std::array<int, 8>>& hexes, GridHexMesh& out) {
+  // each padding hex takes the patch of the surface triangle nearest its outer face's centre
+  std::vector<int> hex_patch(hexes.size(), -1);
+  for (size_t e = static_cast<size_t>(core_hexes); e < hexes.size(); ++e) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 4; k < 8; ++k) c += pts[hexes[e][k]] / 4;
+    int face = -1;
+    tree.squared_distance(c, nullptr, &face);
+    hex_patch[e] = face >= 0 ? patch[face] : -1;
+  }
+  // labels smoothed over the boundary quads: a quad whose edge neighbours mostly (3 of 4) carry
+  // another patch takes it, so the patch boundaries do not zigzag by a single quad
+  {
+    const HexTopology t0 = hex_topology(to_hex_mesh(pts, hexes));
+    std::map<std::pair<int, int>, std::vector<int>> edge_hexes;
+    for (const int q : t0.boundary_faces) {
+      const auto& f = t0.faces[q];
+      for (int k = 0; k < 4; ++k)
+        edge_hexes[{std::min(f[k], f[(k + 1) % 4]), std::max(f[k], f[(k + 1) % 4])}].push_back(t0.face_hex[q][0]);
+    }
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      bool changed = false;
+      for (const int q : t0.boundary_faces) {
+        const int e = t0.face_hex[q][0];
+        const auto& f = t0.faces[q];
+        std::map<int, int> votes;
+        for (int k = 0; k < 4; ++k)
+          for (const int o : edge_hexes[{std::min(f[k], f[(k + 1) % 4]), std::max(f[k], f[(k + 1) % 4])}])
+            if (o != e) ++votes[hex_patch[o]];
+        for (const auto& [P, n] : votes)
+          if (n >= 3 && P != hex_patch[e] && P >= 0) {
+            hex_patch[e] = P;
+            changed = true;
+          }
+      }
+      if (!changed) break;
+    }
+  }
+  out.pillow_hexes = pillow_by_patch(patches, pts, hexes, hex_patch);
+  // boundary vertices between two patches go on the nearest crease, among three or more on
+  // the nearest corner (within an element)
+  out.mesh = to_hex_mesh(pts, hexes);
+  const HexTopology t = hex_topology(out.mesh);
+  std::vector<std::vector<int>> around(pts.size());
+  for (const int q : t.boundary_faces)
+    for (const int v : t.faces[q]) {
+      auto& l = around[v];
+      const int P = hex_patch[t.face_hex[q][0]];
+      if (P >= 0 && std::find(l.begin(), l.end(), P) == l.end()) l.push_back(P);
+    }
+  // the surface's creases by the pair of patches they separate, its corners with their patches
+  std::map<std::pair<int, int>, std::vector<std::array<int, 2>>> pair_edges;
+  std::vector<std::vector<int>> vertex_patches(surface.V.rows());
+  for (Eigen::Index f = 0; f < surface.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      auto& l = vertex_patches[surface.F(f, k)];
+      if (std::find(l.begin(), l.end(), patch[f]) == l.end()) l.push_back(patch[f]);
+    }
+  for (const auto& [e, fs] : edge_faces_of(surface.F))
+    if (fs.size() == 2 && patch[fs[0]] != patch[fs[1]])
+      pair_edges[{std::min(patch[fs[0]], patch[fs[1]]), std::max(patch[fs[0]], patch[fs[1]])}].push_back({e.first, e.second});
+  auto on_pair_crease = [&](const Eigen::Vector3d& x, int P, int Q, Eigen::Vector3d& cp) {
+    double best = 1e300;
+    const auto it = pair_edges.find({std::min(P, Q), std::max(P, Q)});
+    if (it == pair_edges.end()) return best;
+    for (const auto& e : it->second) {
+      const Eigen::Vector3d y = closest_point_on_segment(x, surface.V.row(e[0]).transpose(), surface.V.row(e[1]).transpose());
+      if ((x - y).norm() < best) {
+        best = (x - y).norm();
+        cp = y;
+      }
+    }
+    return best;
+  };
+  std::vector<int> corners;  // surface vertices of three patches or more
+  for (Eigen::Index u = 0; u < surface.V.rows(); ++u)
+    if (vertex_patches[u].size() >= 3) corners.push_back(static_cast<int>(u));
+  auto on_corner = [&](const Eigen::Vector3d& x, const std::vector<int>& labels, Eigen::Vector3d& cp) {
+    double best = 1e300;
+    for (const int u : corners) {
+      int shared = 0;
+      for (const int P : labels) shared += std::count(vertex_patches[u].begin(), vertex_patches[u].end(), P) > 0;
+      if (shared < 3) continue;
+      const double d = (surface.V.row(u).transpose() - x).norm();
+      if (d < best) {
+        best = d;
+        cp = surface.V.row(u).transpose();
+      }
+    }
+    return best;
+  };
+  out.on_surface.assign(pts.size(), 0);
+  out.feature.assign(pts.size(), 0);
+  out.feature_vertices = 0;
+  for (size_t v = 0; v < pts.size(); ++v) {
+    if (!t.vertex_on_boundary[v]) continue;
+    out.on_surface[v] = 1;
+    Eigen::Vector3d cp = pts[v];
+    const auto& L = around[v];
+    const char kind = L.size() >= 3 ? 2 : L.size() == 2 ? 1 : 0;
+    const double d = kind == 2 ? on_corner(pts[v], L, cp) : kind == 1 ? on_pair_crease(pts[v], L[0], L[1], cp) : 1e300;
+    if (d <= h) {
+      out.mesh.V.row(static_cast<Eigen::Index>(v)) = cp.transpose();
+      out.feature[v] = kind;
+      ++out.feature_vertices;
+    }
+  }
 }
 
 }  // namespace
@@ -440,113 +536,7 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
   int patches = 0;
   const std::vector<int> patch = p.pillow_patches ? surface_patches(surface, kCreaseAngleDeg, patches) : std::vector<int>{};
   if (patches > 1) {
-    // each padding hex takes the patch of the surface triangle nearest its outer face's centre
-    std::vector<int> hex_patch(hexes.size(), -1);
-    for (size_t e = static_cast<size_t>(out.core_hexes); e < hexes.size(); ++e) {
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (int k = 4; k < 8; ++k) c += pts[hexes[e][k]] / 4;
-      int face = -1;
-      tree.squared_distance(c, nullptr, &face);
-      hex_patch[e] = face >= 0 ? patch[face] : -1;
-    }
-    // labels smoothed over the boundary quads: a quad whose edge neighbours mostly (3 of 4) carry
-    // another patch takes it, so the patch boundaries do not zigzag by a single quad
-    {
-      const HexTopology t0 = hex_topology(to_hex_mesh(pts, hexes));
-      std::map<std::pair<int, int>, std::vector<int>> edge_hexes;
-      for (const int q : t0.boundary_faces) {
-        const auto& f = t0.faces[q];
-        for (int k = 0; k < 4; ++k)
-          edge_hexes[{std::min(f[k], f[(k + 1) % 4]), std::max(f[k], f[(k + 1) % 4])}].push_back(t0.face_hex[q][0]);
-      }
-      for (int sweep = 0; sweep < 3; ++sweep) {
-        bool changed = false;
-        for (const int q : t0.boundary_faces) {
-          const int e = t0.face_hex[q][0];
-          const auto& f = t0.faces[q];
-          std::map<int, int> votes;
-          for (int k = 0; k < 4; ++k)
-            for (const int o : edge_hexes[{std::min(f[k], f[(k + 1) % 4]), std::max(f[k], f[(k + 1) % 4])}])
-              if (o != e) ++votes[hex_patch[o]];
-          for (const auto& [P, n] : votes)
-            if (n >= 3 && P != hex_patch[e] && P >= 0) {
-              hex_patch[e] = P;
-              changed = true;
-            }
-        }
-        if (!changed) break;
-      }
-    }
-    out.pillow_hexes = pillow_by_patch(patches, pts, hexes, hex_patch);
-    // boundary vertices between two patches go on the nearest crease, among three or more on
-    // the nearest corner (within an element)
-    out.mesh = to_hex_mesh(pts, hexes);
-    const HexTopology t = hex_topology(out.mesh);
-    std::vector<std::vector<int>> around(pts.size());
-    for (const int q : t.boundary_faces)
-      for (const int v : t.faces[q]) {
-        auto& l = around[v];
-        const int P = hex_patch[t.face_hex[q][0]];
-        if (P >= 0 && std::find(l.begin(), l.end(), P) == l.end()) l.push_back(P);
-      }
-    // the surface's creases by the pair of patches they separate, its corners with their patches
-    std::map<std::pair<int, int>, std::vector<std::array<int, 2>>> pair_edges;
-    std::vector<std::vector<int>> vertex_patches(surface.V.rows());
-    {
-      for (Eigen::Index f = 0; f < surface.F.rows(); ++f)
-        for (int k = 0; k < 3; ++k) {
-          auto& l = vertex_patches[surface.F(f, k)];
-          if (std::find(l.begin(), l.end(), patch[f]) == l.end()) l.push_back(patch[f]);
-        }
-      for (const auto& [e, fs] : edge_faces_of(surface.F))
-        if (fs.size() == 2 && patch[fs[0]] != patch[fs[1]])
-          pair_edges[{std::min(patch[fs[0]], patch[fs[1]]), std::max(patch[fs[0]], patch[fs[1]])}].push_back({e.first, e.second});
-    }
-    auto on_pair_crease = [&](const Eigen::Vector3d& x, int P, int Q, Eigen::Vector3d& cp) {
-      double best = 1e300;
-      const auto it = pair_edges.find({std::min(P, Q), std::max(P, Q)});
-      if (it == pair_edges.end()) return best;
-      for (const auto& e : it->second) {
-        const Eigen::Vector3d a = surface.V.row(e[0]).transpose(), d = surface.V.row(e[1]).transpose() - a;
-        const Eigen::Vector3d y = a + std::clamp((x - a).dot(d) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0) * d;
-        if ((x - y).norm() < best) {
-          best = (x - y).norm();
-          cp = y;
-        }
-      }
-      return best;
-    };
-    auto on_corner = [&](const Eigen::Vector3d& x, const std::vector<int>& labels, Eigen::Vector3d& cp) {
-      double best = 1e300;
-      for (Eigen::Index u = 0; u < surface.V.rows(); ++u) {
-        if (vertex_patches[u].size() < 3) continue;
-        int shared = 0;
-        for (const int P : labels) shared += std::count(vertex_patches[u].begin(), vertex_patches[u].end(), P) > 0;
-        if (shared < 3) continue;
-        const double d = (surface.V.row(u).transpose() - x).norm();
-        if (d < best) {
-          best = d;
-          cp = surface.V.row(u).transpose();
-        }
-      }
-      return best;
-    };
-    out.on_surface.assign(pts.size(), 0);
-    out.feature.assign(pts.size(), 0);
-    out.feature_vertices = 0;
-    for (size_t v = 0; v < pts.size(); ++v) {
-      if (!t.vertex_on_boundary[v]) continue;
-      out.on_surface[v] = 1;
-      Eigen::Vector3d cp = pts[v];
-      const auto& L = around[v];
-      const char kind = L.size() >= 3 ? 2 : L.size() == 2 ? 1 : 0;
-      const double d = kind == 2 ? on_corner(pts[v], L, cp) : kind == 1 ? on_pair_crease(pts[v], L[0], L[1], cp) : 1e300;
-      if (d <= g.h) {
-        out.mesh.V.row(static_cast<Eigen::Index>(v)) = cp.transpose();
-        out.feature[v] = kind;
-        ++out.feature_vertices;
-      }
-    }
+    pillow_padding(surface, tree, patch, patches, out.core_hexes, g.h, pts, hexes, out);
   } else {
     out.mesh = to_hex_mesh(pts, hexes);
     out.on_surface.assign(pts.size(), 0);

@@ -37,9 +37,7 @@ double FeatureEdges::closest(const Eigen::Vector3d& p, Eigen::Vector3d* cp, Eige
         return (p - p.cwiseMax(lo).cwiseMin(hi)).squaredNorm() < best;
       },
       [&](int i) {
-        const Eigen::Vector3d d = b_[i] - a_[i];
-        const double t = std::clamp((p - a_[i]).dot(d) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0);
-        const Eigen::Vector3d q = a_[i] + t * d;
+        const Eigen::Vector3d q = closest_point_on_segment(p, a_[i], b_[i]);
         const double d2 = (p - q).squaredNorm();
         if (d2 < best) {
           best = d2;

@@ -148,10 +148,11 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     project();
     ++r.slide_rounds;
     if (round == 0 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
-      const long long inv = (scaled_jacobian(mesh).array() <= 0).count();
+      const Eigen::VectorXd sj1 = scaled_jacobian(mesh);
+      const long long inv = (sj1.array() <= 0).count();
       if (static_cast<double>(inv) > p.give_up_fraction * static_cast<double>(r.inverted_before)) {
         r.inverted_after = inv;
-        r.min_sj_after = scaled_jacobian(mesh).minCoeff();
+        r.min_sj_after = sj1.minCoeff();
         if (report) *report = r;
         if (stats) {
           stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -84,41 +84,29 @@ std::string PolycubeLabeling::problems() const {
 void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& lab) {
   const Eigen::Index nf = s.F.rows();
   const FaceGraph g = face_graph(s);
-  std::vector<std::vector<int>> adj(nf);
-  for (const auto& [a, b] : g.pairs) {
-    adj[a].push_back(static_cast<int>(b));
-    adj[b].push_back(static_cast<int>(a));
-  }
   // charts: edge-connected triangles of one label, numbered by their first triangle
-  lab.chart = Eigen::VectorXi::Constant(nf, -1);
-  lab.chart_label.clear();
-  lab.chart_area.clear();
+  int nc = 0;
+  const std::vector<int> chart = face_components(
+      s.F, [](int) { return true; }, [&](int f, int h) { return lab.label[h] == lab.label[f]; }, &nc);
+  lab.chart = Eigen::Map<const Eigen::VectorXi>(chart.data(), nf);
+  lab.chart_label.assign(nc, -1);
+  lab.chart_area.assign(nc, 0);
   double total = 0;
-  for (Eigen::Index f0 = 0; f0 < nf; ++f0) {
-    total += face_area(s, f0);
-    if (lab.chart[f0] >= 0) continue;
-    const int id = static_cast<int>(lab.chart_label.size());
-    lab.chart_label.push_back(lab.label[f0]);
-    lab.chart_area.push_back(0);
-    std::vector<int> stack{static_cast<int>(f0)};
-    lab.chart[f0] = id;
-    while (!stack.empty()) {
-      const int f = stack.back();
-      stack.pop_back();
-      lab.chart_area[id] += face_area(s, f);
-      for (const int h : adj[f])
-        if (lab.chart[h] < 0 && lab.label[h] == lab.label[f]) {
-          lab.chart[h] = id;
-          stack.push_back(h);
-        }
-    }
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    total += face_area(s, f);
+    lab.chart_area[chart[f]] += face_area(s, f);
+    if (lab.chart_label[chart[f]] < 0) lab.chart_label[chart[f]] = lab.label[f];
   }
-  const int nc = static_cast<int>(lab.chart_label.size());
   // opposite neighbours
+  lab.chart_beside_opposite.assign(nc, 0);
+  lab.chart_offends.assign(nc, 0);
   std::set<std::pair<int, int>> opposite;
   for (const auto& [a, b] : g.pairs) {
     const int ca = lab.chart[a], cb = lab.chart[b];
-    if (ca != cb && lab.chart_label[ca] == opposite_label(lab.chart_label[cb])) opposite.insert({std::min(ca, cb), std::max(ca, cb)});
+    if (ca != cb && lab.chart_label[ca] == opposite_label(lab.chart_label[cb])) {
+      opposite.insert({std::min(ca, cb), std::max(ca, cb)});
+      lab.chart_beside_opposite[ca] = lab.chart_beside_opposite[cb] = 1;
+    }
   }
   lab.opposite_adjacent = static_cast<long long>(opposite.size());
   // corners: the charts around each vertex
@@ -140,13 +128,18 @@ void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& 
       axes.insert(lab.chart_label[c] / 2);
       ++chart_corners[c];
     }
-    if (cs.size() != 3 || axes.size() != 3) ++lab.bad_corners;
+    if (cs.size() != 3 || axes.size() != 3) {
+      ++lab.bad_corners;
+      for (const int c : cs) lab.chart_offends[c] = 1;
+    }
   }
   lab.few_corner_charts = 0;
   lab.small_charts = 0;
   for (int c = 0; c < nc; ++c) {
-    if (chart_corners[c] < 4) ++lab.few_corner_charts;
-    if (lab.chart_area[c] < min_chart_area * total) ++lab.small_charts;
+    const bool few = chart_corners[c] < 4, small = lab.chart_area[c] < min_chart_area * total;
+    lab.few_corner_charts += few;
+    lab.small_charts += small;
+    if (few || small || lab.chart_beside_opposite[c]) lab.chart_offends[c] = 1;
   }
 }
 
@@ -191,8 +184,6 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
   // 2. repair, one chart a round: the smallest offending chart takes the label of its neighbour
   // across the longest shared boundary (a merge), or, beside its opposite, the label its normals
   // fit best among those no neighbour opposes
-  double total = 0;
-  for (const double a : area) total += a;
   for (int round = 0; round < p.max_repair_rounds && !out.valid(); ++round) {
     const int nc = static_cast<int>(out.chart_label.size());
     std::vector<std::map<int, double>> shared(nc);  // chart -> neighbour -> boundary length
@@ -202,37 +193,12 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
       shared[a][b] += g.length[e];
       shared[b][a] += g.length[e];
     }
-    std::vector<char> offending(nc, 0), beside_opposite(nc, 0);
-    for (int c = 0; c < nc; ++c) {
-      if (out.chart_area[c] < p.min_chart_area * total) offending[c] = 1;
-      for (const auto& [d, len] : shared[c])
-        if (out.chart_label[d] == opposite_label(out.chart_label[c])) offending[c] = beside_opposite[c] = 1;
-    }
-    {
-      std::vector<int> corner_count(nc, 0);
-      std::vector<std::vector<int>> around(s.V.rows());
-      for (Eigen::Index f = 0; f < nf; ++f)
-        for (int k = 0; k < 3; ++k) {
-          auto& l = around[s.F(f, k)];
-          if (std::find(l.begin(), l.end(), out.chart[f]) == l.end()) l.push_back(out.chart[f]);
-        }
-      for (const int v : out.corners) {
-        std::set<int> axes;
-        for (const int c : around[v]) axes.insert(out.chart_label[c] / 2);
-        for (const int c : around[v]) {
-          ++corner_count[c];
-          if (around[v].size() != 3 || axes.size() != 3) offending[c] = 1;
-        }
-      }
-      for (int c = 0; c < nc; ++c)
-        if (corner_count[c] < 4) offending[c] = 1;
-    }
     int worst = -1;
     for (int c = 0; c < nc; ++c)
-      if (offending[c] && (worst < 0 || out.chart_area[c] < out.chart_area[worst])) worst = c;
+      if (out.chart_offends[c] && (worst < 0 || out.chart_area[c] < out.chart_area[worst])) worst = c;
     if (worst < 0 || shared[worst].empty()) break;
     int to = -1;
-    if (beside_opposite[worst]) {
+    if (out.chart_beside_opposite[worst]) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       for (Eigen::Index f = 0; f < nf; ++f)
         if (out.chart[f] == worst) sum += area[f] * n[f];

@@ -2,10 +2,8 @@
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <numeric>
 
 #include "hexmag/aabb.h"
@@ -47,30 +45,10 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
   const std::vector<int> tet_of = face_tets(tets, F);
   for (const int t : tet_of)
     if (t < 0) return Status::error("polycube deformation: a surface triangle bounds no tet");
-  // tet adjacency through faces (for spreading rotations inwards)
-  std::vector<std::vector<int>> nb(nt);
-  {
-    std::map<std::array<int, 3>, int> first;
-    for (Eigen::Index t = 0; t < nt; ++t)
-      for (int k = 0; k < 4; ++k) {
-        std::array<int, 3> f;
-        for (int j = 0, n = 0; j < 4; ++j)
-          if (j != k) f[n++] = tets.T(t, j);
-        std::sort(f.begin(), f.end());
-        const auto [it, fresh] = first.emplace(f, static_cast<int>(t));
-        if (!fresh) {
-          nb[t].push_back(it->second);
-          nb[it->second].push_back(static_cast<int>(t));
-        }
-      }
-  }
+  const std::vector<std::vector<int>> nb = tet_neighbors(tets);  // for spreading rotations inwards
   std::vector<char> boundary(nt, 0);
   for (const int t : tet_of) boundary[t] = 1;
-  auto direction = [](int l) {
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
-    d[l / 2] = l % 2 == 0 ? 1 : -1;
-    return d;
-  };
+  auto direction = [](int l) { return label_direction(Eigen::Matrix3d::Identity(), l); };
   // 1. rotation rounds: every boundary tet turns by the mean of its triangles' (normal ->
   // label) rotations, taken a fraction `step` at a time, the turns spread inwards (and smoothed
   // along the surface), and the positions follow by a Poisson solve on the present shape (each
@@ -163,11 +141,6 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
   const CornerMesh cm = tet_corners(reference);
   const UntangleReport u = untangle(cm, {}, p.untangle, X, &slide);
   out.inverted_tets = u.inverted_after;
-  out.chart_offset.assign(nc, 0);
-  for (int c = 0; c < nc; ++c) {
-    const int g = group_of[find_root(parent, c)];
-    out.chart_offset[c] = sum[g] / count[g];  // replaced below by the final plane
-  }
   std::vector<double> plane(groups, 0);
   std::vector<char> seen(groups, 0);
   for (Eigen::Index v = 0; v < nv; ++v)
@@ -179,6 +152,7 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
         }
         out.plane_error = std::max(out.plane_error, std::abs(X(v, k) - plane[g]));
       }
+  out.chart_offset.resize(nc);
   for (int c = 0; c < nc; ++c) out.chart_offset[c] = plane[group_of[find_root(parent, c)]];
   out.polycube = TetMesh{X, tets.T};
   if (stats) {

@@ -23,16 +23,37 @@ Eigen::Vector3d tet_centroid(const TetMesh& t, Eigen::Index i) {
   return c / 4;
 }
 
+namespace {
+
+// Face k of tet i (the one opposite corner k) as sorted vertex indices.
+std::array<int, 3> tet_face_key(const TetMesh& t, Eigen::Index i, int k) {
+  std::array<int, 3> f;
+  for (int j = 0, n = 0; j < 4; ++j)
+    if (j != k) f[n++] = t.T(i, j);
+  std::sort(f.begin(), f.end());
+  return f;
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> tet_neighbors(const TetMesh& t) {
+  std::map<std::array<int, 3>, int> first;
+  std::vector<std::vector<int>> nb(t.T.rows());
+  for (Eigen::Index i = 0; i < t.T.rows(); ++i)
+    for (int k = 0; k < 4; ++k) {
+      const auto [it, fresh] = first.emplace(tet_face_key(t, i, k), static_cast<int>(i));
+      if (!fresh) {
+        nb[i].push_back(it->second);
+        nb[it->second].push_back(static_cast<int>(i));
+      }
+    }
+  return nb;
+}
+
 std::vector<int> face_tets(const TetMesh& t, const Eigen::MatrixX3i& faces) {
   std::map<std::array<int, 3>, int> tet_of;
   for (Eigen::Index i = 0; i < t.T.rows(); ++i)
-    for (int k = 0; k < 4; ++k) {
-      std::array<int, 3> f;
-      for (int j = 0, n = 0; j < 4; ++j)
-        if (j != k) f[n++] = t.T(i, j);
-      std::sort(f.begin(), f.end());
-      tet_of.emplace(f, static_cast<int>(i));
-    }
+    for (int k = 0; k < 4; ++k) tet_of.emplace(tet_face_key(t, i, k), static_cast<int>(i));
   std::vector<int> out(faces.rows(), -1);
   for (Eigen::Index f = 0; f < faces.rows(); ++f) {
     std::array<int, 3> key{faces(f, 0), faces(f, 1), faces(f, 2)};

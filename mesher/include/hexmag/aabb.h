@@ -3,11 +3,15 @@
 /// Bounding-volume hierarchy over triangles for closest-point queries (Hausdorff distance,
 /// projection onto a surface).  Eigen only.
 #include <Eigen/Core>
+#include <functional>
 #include <map>
 #include <utility>
 #include <vector>
 
 namespace hexmag {
+
+/// Closest point to p on the segment ab.
+Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 /// Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -19,6 +23,13 @@ Eigen::Vector3d triangle_normal(const Eigen::MatrixX3d& V, const Eigen::MatrixX3
 
 /// The triangles around each edge of a triangle set: (smaller vertex, larger vertex) -> faces.
 std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::MatrixX3i& F);
+
+/// Edge-connected components of a triangle set: triangle g joins the component of a neighbour
+/// f across an edge when member(g) and joins(f, g).  Components are numbered in the order of
+/// their first triangle; triangles that are no member get -1.
+/// @param[out] count  if not null, the number of components
+std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::function<bool(int)>& member,
+                                 const std::function<bool(int, int)>& joins, int* count = nullptr);
 
 /// Median-split bounding-volume hierarchy over items given by their boxes; leaves hold at most
 /// 4 items, split along the widest spread of the items' centres.

@@ -44,6 +44,9 @@ struct PolycubeLabeling {
   long long bad_corners = 0;        ///< corners of more than three charts, or of two on one axis
   long long few_corner_charts = 0;  ///< charts with fewer than four corners
   long long small_charts = 0;       ///< charts under min_chart_area
+  std::vector<char> chart_beside_opposite;  ///< per chart: it shares an edge with its opposite
+  /// per chart: too small, beside its opposite, at a bad corner or with fewer than four corners
+  std::vector<char> chart_offends;
   int repairs = 0;                  ///< charts relabelled by the repair
   bool valid() const { return opposite_adjacent == 0 && bad_corners == 0 && few_corner_charts == 0 && small_charts == 0; }
   /// What is wrong, e.g. "2 charts next to their opposite, 1 corner of 4 charts" ("" when valid).

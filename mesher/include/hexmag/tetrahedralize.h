@@ -37,4 +37,7 @@ Eigen::Vector3d tet_centroid(const TetMesh& tets, Eigen::Index t);
 /// is no tet's face; the tets' boundary triangles bound one tet each.
 std::vector<int> face_tets(const TetMesh& tets, const Eigen::MatrixX3i& faces);
 
+/// The tets sharing a face with each tet, in the order of its faces (opposite corner 0..3).
+std::vector<std::vector<int>> tet_neighbors(const TetMesh& tets);
+
 }  // namespace hexmag
