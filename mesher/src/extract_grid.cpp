@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <unordered_map>
 
@@ -69,16 +70,6 @@ HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& pts, const std::vector<s
   return m;
 }
 
-// The patches of a surface: edge-connected triangles between creases (dihedral angle over
-// crease_deg), numbered by their first triangle.
-std::vector<int> surface_patches(const TriMesh& s, double crease_deg, int& count) {
-  const double cos_max = std::cos(crease_deg * std::acos(-1.0) / 180.0);
-  std::vector<Eigen::Vector3d> n(s.F.rows());
-  for (Eigen::Index f = 0; f < s.F.rows(); ++f) n[f] = triangle_normal(s.V, s.F, f);
-  return face_components(
-      s.F, [](int) { return true; }, [&](int f, int g) { return n[g].dot(n[f]) >= cos_max; }, &count);
-}
-
 // Pillowing by surface patch: the padding hexes whose boundary face lies on patch P are shrunk
 // away from the rest, and a sheet of hexes fills the gap (one per face between them and the
 // rest), patch after patch.  Every patch boundary then runs between two strips of new quads, so
@@ -99,20 +90,53 @@ long long pillow_by_patch(int patches, std::vector<Eigen::Vector3d>& pts, std::v
     if (!any) continue;
     // the faces between the set and the rest, oriented outward from the set's hex
     std::vector<std::array<int, 4>> sheet;
+    std::vector<int> sheet_hex;  // the set's hex on each sheet face
     for (size_t q = 0; q < topo.faces.size(); ++q) {
       const int a = topo.face_hex[q][0], b = topo.face_hex[q][1];
       if (b < 0 || in[a] == in[b]) continue;
       std::array<int, 4> f = topo.faces[q];  // outward from a
       if (!in[a]) std::reverse(f.begin() + 1, f.end());
       sheet.push_back(f);
+      sheet_hex.push_back(in[a] ? a : b);
     }
     if (sheet.empty()) continue;
-    // copies of the sheet's nodes, a third of the way towards the set's hexes that use them
+    // Copies of the sheet's nodes, moved into the set along the mean normal d of their sheet
+    // faces, so far that each sheet face's hex rises by at most a third of the set hex above it
+    // (its centre's height over the face): each sheet hex is a thin prism over its face.
+    // Moving a third of the way to the set hexes' mean centre instead put the copies inside the
+    // core at every convex core edge whose padding is thinner than the element, where the
+    // columns' centres lie beside the edge rather than above it (1,675 of 4,124 sheet hexes
+    // inverted on fandisk).  Where the sheet folds (some face with d . n < 0.2), the copy goes
+    // a third of the way to the mean centre as before.
     std::map<int, int> copy;
-    std::map<int, Eigen::Vector3d> towards;
+    std::map<int, Eigen::Vector3d> dir, towards;
     std::map<int, int> uses;
-    for (const auto& f : sheet)
-      for (const int v : f) copy[v] = -1;
+    std::vector<Eigen::Vector3d> face_n(sheet.size());
+    std::vector<double> face_depth(sheet.size());
+    for (size_t i = 0; i < sheet.size(); ++i) {
+      const auto& f = sheet[i];
+      face_n[i] = (pts[f[3]] - pts[f[1]]).cross(pts[f[2]] - pts[f[0]]).normalized();  // into the set
+      Eigen::Vector3d c = Eigen::Vector3d::Zero(), fc = Eigen::Vector3d::Zero();
+      for (const int v : hexes[sheet_hex[i]]) c += pts[v] / 8;
+      for (const int v : f) fc += pts[v] / 4;
+      face_depth[i] = (c - fc).dot(face_n[i]);
+      for (const int v : f) {
+        copy[v] = -1;
+        auto [it, fresh] = dir.emplace(v, Eigen::Vector3d::Zero());
+        it->second += face_n[i];
+      }
+    }
+    for (auto& [v, d] : dir) d.normalize();
+    std::map<int, double> reach;  // how far the copy may go along d
+    std::map<int, bool> folded;
+    for (size_t i = 0; i < sheet.size(); ++i)
+      for (const int v : sheet[i]) {
+        const double c = dir[v].dot(face_n[i]);
+        if (c < 0.2 || face_depth[i] <= 0) folded[v] = true;
+        const double t = face_depth[i] / 3 / std::max(c, 0.2);
+        auto [it, first] = reach.emplace(v, t);
+        if (!first) it->second = std::min(it->second, t);
+      }
     for (size_t e = 0; e < hexes.size(); ++e) {
       if (!in[e]) continue;
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -126,8 +150,12 @@ long long pillow_by_patch(int patches, std::vector<Eigen::Vector3d>& pts, std::v
     }
     for (auto& [v, c] : copy) {
       c = static_cast<int>(pts.size());
-      const Eigen::Vector3d target = towards[v] / std::max(1, uses[v]);
-      pts.push_back(pts[v] + (target - pts[v]) / 3);
+      if (!folded[v]) {
+        pts.push_back(pts[v] + reach[v] * dir[v]);
+      } else {
+        const Eigen::Vector3d target = towards[v] / std::max(1, uses[v]);
+        pts.push_back(pts[v] + (target - pts[v]) / 3);
+      }
     }
     for (size_t e = 0; e < hexes.size(); ++e)
       if (in[e])
@@ -156,6 +184,90 @@ long long pillow_by_patch(int patches, std::vector<Eigen::Vector3d>& pts, std::v
   return added;
 }
 
+// Makes every patch's region of boundary quads manifold at each vertex: around a boundary
+// vertex, the quads of one patch must form one fan (connected through the edges at the vertex).
+// A patch touching itself only at a vertex (a checkerboard P Q P Q around it) would be pillowed
+// with one copy of the vertex for both of its fans, and the four sheet hexes there would share a
+// face (the folds on fandisk).  The smaller fan takes the patch most of its neighbours in the
+// fan carry; rounds until none is left.  hex_patch: per hex, the patch of its boundary face.
+// @return the quads relabelled
+long long manifold_labels(const HexTopology& t, std::vector<int>& hex_patch) {
+  std::map<int, std::vector<int>> around;  // boundary vertex -> its boundary quads
+  for (const int q : t.boundary_faces)
+    for (const int v : t.faces[q]) around[v].push_back(q);
+  auto label = [&](int q) { return hex_patch[t.face_hex[q][0]]; };
+  // does quad q have the edge (v, w)
+  auto has_edge = [&](int q, int v, int w) {
+    const auto& f = t.faces[q];
+    for (int k = 0; k < 4; ++k)
+      if ((f[k] == v && f[(k + 1) % 4] == w) || (f[k] == w && f[(k + 1) % 4] == v)) return true;
+    return false;
+  };
+  long long relabelled = 0;
+  for (int round = 0; round < 20; ++round) {
+    long long changed = 0;
+    for (const auto& [v, quads] : around) {
+      const int n = static_cast<int>(quads.size());
+      // fan adjacency: two quads at v sharing an edge at v
+      std::vector<std::vector<int>> adj(n);
+      for (int a = 0; a < n; ++a)
+        for (int b = a + 1; b < n; ++b) {
+          const auto& f = t.faces[quads[a]];
+          for (const int w : f)
+            if (w != v && has_edge(quads[a], v, w) && has_edge(quads[b], v, w)) {
+              adj[a].push_back(b);
+              adj[b].push_back(a);
+            }
+        }
+      // fans: components of same-label quads
+      std::vector<int> fan(n, -1);
+      std::vector<std::vector<int>> members;
+      for (int a = 0; a < n; ++a) {
+        if (fan[a] >= 0) continue;
+        const int id = static_cast<int>(members.size());
+        members.push_back({});
+        std::vector<int> stack{a};
+        fan[a] = id;
+        while (!stack.empty()) {
+          const int x = stack.back();
+          stack.pop_back();
+          members[id].push_back(x);
+          for (const int y : adj[x])
+            if (fan[y] < 0 && label(quads[y]) == label(quads[x])) {
+              fan[y] = id;
+              stack.push_back(y);
+            }
+        }
+      }
+      // a label with two fans or more: its smallest fan (first found on ties) is relabelled
+      int worst = -1;
+      for (size_t i = 0; i < members.size(); ++i)
+        for (size_t j = 0; j < members.size(); ++j)
+          if (i != j && label(quads[members[i][0]]) == label(quads[members[j][0]]) &&
+              (members[i].size() < members[j].size() || (members[i].size() == members[j].size() && i < j)) &&
+              (worst < 0 || members[i].size() < members[worst].size()))
+            worst = static_cast<int>(i);
+      if (worst < 0) continue;
+      std::map<int, int> votes;
+      for (const int x : members[worst])
+        for (const int y : adj[x])
+          if (fan[y] != worst) ++votes[label(quads[y])];
+      int best = -1, most = 0;
+      for (const auto& [P, c] : votes)
+        if (c > most) {
+          best = P;
+          most = c;
+        }
+      if (best < 0) continue;
+      for (const int x : members[worst]) hex_patch[t.face_hex[quads[x]][0]] = best;
+      changed += static_cast<long long>(members[worst].size());
+    }
+    relabelled += changed;
+    if (changed == 0) break;
+  }
+  return relabelled;
+}
+
 // Pillowing by surface patch of the padding (GridParams::pillow_patches): the padding hexes
 // take the patch nearest their outer face, are pillowed patch by patch, and the boundary
 // vertices between two patches go on their crease, among three on their corner (within an
@@ -163,6 +275,7 @@ long long pillow_by_patch(int patches, std::vector<Eigen::Vector3d>& pts, std::v
 void pillow_padding(const TriMesh& surface, const TriangleTree& tree, const std::vector<int>& patch, int patches,
                     long long core_hexes, double h, std::vector<Eigen::Vector3d>& pts,
                     std::vector<std::array<int, 8>>& hexes, GridHexMesh& out) {
+  const PatchSurface parts(surface, patch, patches);
   // each padding hex takes the patch of the surface triangle nearest its outer face's centre
   std::vector<int> hex_patch(hexes.size(), -1);
   for (size_t e = static_cast<size_t>(core_hexes); e < hexes.size(); ++e) {
@@ -199,76 +312,54 @@ void pillow_padding(const TriMesh& surface, const TriangleTree& tree, const std:
       }
       if (!changed) break;
     }
+    out.relabelled_quads = manifold_labels(t0, hex_patch);
+  }
+  // The boundary vertices between two patches (by their boundary quads' labels) go on the crease
+  // of that pair, among three or more on their corner, when it is within an element h.  This
+  // runs before the pillowing, so its thin sheet hexes are built on the moved vertices: moving
+  // them afterwards (by up to h, across sheets a sixth of that thick) folded the sheets (plate
+  // at 4,500 hexes: 35 inverted, against none unmoved).  After it, the same vertices carry the
+  // same labels: they are tagged, and every boundary vertex keeps its labels for the optimizer.
+  auto snap = [&](const HexTopology& t, bool move, GridHexMesh* tag) {
+    std::vector<std::vector<int>> around(pts.size());
+    for (const int q : t.boundary_faces)
+      for (const int v : t.faces[q]) {
+        auto& l = around[v];
+        const int P = hex_patch[t.face_hex[q][0]];
+        if (P >= 0 && std::find(l.begin(), l.end(), P) == l.end()) l.push_back(P);
+      }
+    long long n = 0;
+    for (size_t v = 0; v < pts.size(); ++v) {
+      if (!t.vertex_on_boundary[v]) continue;
+      auto& L = around[v];
+      std::sort(L.begin(), L.end());
+      Eigen::Vector3d cp = pts[v];
+      const char kind = L.size() >= 3 ? 2 : L.size() == 2 ? 1 : 0;
+      const double dist = kind == 2   ? parts.closest_corner(L, pts[v], &cp)
+                          : kind == 1 ? parts.closest_on_crease(L[0], L[1], pts[v], &cp)
+                                      : std::numeric_limits<double>::infinity();
+      if (tag) tag->labels.vertex_patches[v] = L;
+      if (dist > h) continue;
+      if (move) pts[v] = cp;
+      if (tag) tag->feature[v] = kind;
+      ++n;
+    }
+    return n;
+  };
+  {
+    const HexTopology t0 = hex_topology(to_hex_mesh(pts, hexes));
+    snap(t0, true, nullptr);
   }
   out.pillow_hexes = pillow_by_patch(patches, pts, hexes, hex_patch);
-  // boundary vertices between two patches go on the nearest crease, among three or more on
-  // the nearest corner (within an element)
   out.mesh = to_hex_mesh(pts, hexes);
   const HexTopology t = hex_topology(out.mesh);
-  std::vector<std::vector<int>> around(pts.size());
-  for (const int q : t.boundary_faces)
-    for (const int v : t.faces[q]) {
-      auto& l = around[v];
-      const int P = hex_patch[t.face_hex[q][0]];
-      if (P >= 0 && std::find(l.begin(), l.end(), P) == l.end()) l.push_back(P);
-    }
-  // the surface's creases by the pair of patches they separate, its corners with their patches
-  std::map<std::pair<int, int>, std::vector<std::array<int, 2>>> pair_edges;
-  std::vector<std::vector<int>> vertex_patches(surface.V.rows());
-  for (Eigen::Index f = 0; f < surface.F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      auto& l = vertex_patches[surface.F(f, k)];
-      if (std::find(l.begin(), l.end(), patch[f]) == l.end()) l.push_back(patch[f]);
-    }
-  for (const auto& [e, fs] : edge_faces_of(surface.F))
-    if (fs.size() == 2 && patch[fs[0]] != patch[fs[1]])
-      pair_edges[{std::min(patch[fs[0]], patch[fs[1]]), std::max(patch[fs[0]], patch[fs[1]])}].push_back({e.first, e.second});
-  auto on_pair_crease = [&](const Eigen::Vector3d& x, int P, int Q, Eigen::Vector3d& cp) {
-    double best = 1e300;
-    const auto it = pair_edges.find({std::min(P, Q), std::max(P, Q)});
-    if (it == pair_edges.end()) return best;
-    for (const auto& e : it->second) {
-      const Eigen::Vector3d y = closest_point_on_segment(x, surface.V.row(e[0]).transpose(), surface.V.row(e[1]).transpose());
-      if ((x - y).norm() < best) {
-        best = (x - y).norm();
-        cp = y;
-      }
-    }
-    return best;
-  };
-  std::vector<int> corners;  // surface vertices of three patches or more
-  for (Eigen::Index u = 0; u < surface.V.rows(); ++u)
-    if (vertex_patches[u].size() >= 3) corners.push_back(static_cast<int>(u));
-  auto on_corner = [&](const Eigen::Vector3d& x, const std::vector<int>& labels, Eigen::Vector3d& cp) {
-    double best = 1e300;
-    for (const int u : corners) {
-      int shared = 0;
-      for (const int P : labels) shared += std::count(vertex_patches[u].begin(), vertex_patches[u].end(), P) > 0;
-      if (shared < 3) continue;
-      const double d = (surface.V.row(u).transpose() - x).norm();
-      if (d < best) {
-        best = d;
-        cp = surface.V.row(u).transpose();
-      }
-    }
-    return best;
-  };
   out.on_surface.assign(pts.size(), 0);
+  for (size_t v = 0; v < pts.size(); ++v) out.on_surface[v] = t.vertex_on_boundary[v];
   out.feature.assign(pts.size(), 0);
-  out.feature_vertices = 0;
-  for (size_t v = 0; v < pts.size(); ++v) {
-    if (!t.vertex_on_boundary[v]) continue;
-    out.on_surface[v] = 1;
-    Eigen::Vector3d cp = pts[v];
-    const auto& L = around[v];
-    const char kind = L.size() >= 3 ? 2 : L.size() == 2 ? 1 : 0;
-    const double d = kind == 2 ? on_corner(pts[v], L, cp) : kind == 1 ? on_pair_crease(pts[v], L[0], L[1], cp) : 1e300;
-    if (d <= h) {
-      out.mesh.V.row(static_cast<Eigen::Index>(v)) = cp.transpose();
-      out.feature[v] = kind;
-      ++out.feature_vertices;
-    }
-  }
+  out.labels.face_patch = patch;
+  out.labels.count = patches;
+  out.labels.vertex_patches.assign(pts.size(), {});
+  out.feature_vertices = snap(t, false, &out);
 }
 
 }  // namespace
@@ -560,6 +651,7 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
     stats->add("detached_cells", static_cast<double>(out.detached_cells));
     stats->add("feature_vertices", static_cast<double>(out.feature_vertices));
     stats->add("pillow_hexes", static_cast<double>(out.pillow_hexes));
+    if (p.pillow_patches) stats->add("relabelled_quads", static_cast<double>(out.relabelled_quads));
   }
   return {};
 }

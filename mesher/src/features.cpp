@@ -8,6 +8,87 @@
 
 namespace hexmag {
 
+std::vector<int> surface_patches(const TriMesh& s, double crease_deg, int& count) {
+  const double cos_max = std::cos(crease_deg * std::acos(-1.0) / 180.0);
+  std::vector<Eigen::Vector3d> n(s.F.rows());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) n[f] = triangle_normal(s.V, s.F, f);
+  return face_components(
+      s.F, [](int) { return true; }, [&](int f, int g) { return n[g].dot(n[f]) >= cos_max; }, &count);
+}
+
+PatchSurface::PatchSurface(const TriMesh& surface, const std::vector<int>& face_patch, int count)
+    : surface_(surface), faces_(std::max(count, 0)), vertex_patches_(surface.V.rows()) {
+  for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+    const int P = face_patch[f];
+    if (P < 0 || P >= count) continue;
+    faces_[P].push_back(static_cast<int>(f));
+    for (int k = 0; k < 3; ++k) {
+      auto& l = vertex_patches_[surface.F(f, k)];
+      if (std::find(l.begin(), l.end(), P) == l.end()) l.push_back(P);
+    }
+  }
+  for (int P = 0; P < count; ++P) {
+    if (faces_[P].empty()) {
+      trees_.push_back(nullptr);
+      continue;
+    }
+    Eigen::MatrixX3i F(static_cast<Eigen::Index>(faces_[P].size()), 3);
+    for (size_t i = 0; i < faces_[P].size(); ++i) F.row(static_cast<Eigen::Index>(i)) = surface.F.row(faces_[P][i]);
+    trees_.push_back(std::make_unique<TriangleTree>(surface.V, F));
+  }
+  for (const auto& [e, fs] : edge_faces_of(surface.F))
+    if (fs.size() == 2 && face_patch[fs[0]] != face_patch[fs[1]]) {
+      const int P = face_patch[fs[0]], Q = face_patch[fs[1]];
+      creases_[{std::min(P, Q), std::max(P, Q)}].push_back({e.first, e.second});
+    }
+  for (Eigen::Index u = 0; u < surface.V.rows(); ++u)
+    if (vertex_patches_[u].size() >= 3) corners_.push_back(static_cast<int>(u));
+}
+
+double PatchSurface::closest_on_patch(int P, const Eigen::Vector3d& x, Eigen::Vector3d* cp, Eigen::Vector3d* normal) const {
+  if (P < 0 || P >= count() || !trees_[P]) return std::numeric_limits<double>::infinity();
+  Eigen::Vector3d y;
+  int f = -1;
+  const double d2 = trees_[P]->squared_distance(x, &y, &f);
+  if (cp) *cp = y;
+  if (normal) *normal = triangle_normal(surface_.V, surface_.F, faces_[P][f]);
+  return std::sqrt(d2);
+}
+
+double PatchSurface::closest_on_crease(int P, int Q, const Eigen::Vector3d& x, Eigen::Vector3d* cp,
+                                       Eigen::Vector3d* dir) const {
+  const auto it = creases_.find({std::min(P, Q), std::max(P, Q)});
+  if (it == creases_.end()) return std::numeric_limits<double>::infinity();
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& e : it->second) {
+    const Eigen::Vector3d a = surface_.V.row(e[0]).transpose(), b = surface_.V.row(e[1]).transpose();
+    const Eigen::Vector3d y = closest_point_on_segment(x, a, b);
+    const double d = (x - y).norm();
+    if (d < best) {
+      best = d;
+      if (cp) *cp = y;
+      if (dir) *dir = (b - a).normalized();
+    }
+  }
+  return best;
+}
+
+double PatchSurface::closest_corner(const std::vector<int>& labels, const Eigen::Vector3d& x, Eigen::Vector3d* cp) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const int u : corners_) {
+    int shared = 0;
+    for (const int P : labels)
+      shared += std::find(vertex_patches_[u].begin(), vertex_patches_[u].end(), P) != vertex_patches_[u].end();
+    if (shared < 3) continue;
+    const double d = (surface_.V.row(u).transpose() - x).norm();
+    if (d < best) {
+      best = d;
+      if (cp) *cp = surface_.V.row(u).transpose();
+    }
+  }
+  return best;
+}
+
 FeatureEdges::FeatureEdges(const TriMesh& s, double angle_deg) {
   const double cos_max = std::cos(angle_deg * std::acos(-1.0) / 180.0);
   const auto edge_faces = edge_faces_of(s.F);

@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
+#include <limits>
+#include <memory>
 
 #include "hexmag/aabb.h"
 #include "hexmag/features.h"
@@ -12,11 +14,13 @@
 namespace hexmag {
 
 Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const std::vector<char>& feature,
-                    const OptimizeParams& p,
+                    const SurfaceLabels& labels, const OptimizeParams& p,
                     HexMesh& mesh, OptimizeReport* report, StageStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   if (static_cast<Eigen::Index>(on_surface.size()) != mesh.V.rows() ||
-      (!feature.empty() && static_cast<Eigen::Index>(feature.size()) != mesh.V.rows()))
+      (!feature.empty() && static_cast<Eigen::Index>(feature.size()) != mesh.V.rows()) ||
+      (!labels.empty() && (static_cast<Eigen::Index>(labels.vertex_patches.size()) != mesh.V.rows() ||
+                           static_cast<Eigen::Index>(labels.face_patch.size()) != surface.F.rows())))
     return Status::error("optimize: one surface flag per vertex expected");
   OptimizeReport r;
   Eigen::VectorXd sj = scaled_jacobian(mesh);
@@ -73,12 +77,24 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // Feature vertices: a crease vertex slides along its crease, a corner vertex is held; one too
   // far from any crease or corner (more than half its element size) is an ordinary one.
   const FeatureEdges creases(surface, p.crease_angle_deg);
+  // With patch labels, a vertex stays on its own patches: on the crease of its two, at the
+  // corner of its three, or on the nearest of its patches otherwise.
+  std::unique_ptr<PatchSurface> parts;
+  if (!labels.empty()) parts = std::make_unique<PatchSurface>(surface, labels.face_patch, labels.count);
+  auto own = [&](Eigen::Index v) -> const std::vector<int>* {
+    return parts && !labels.vertex_patches[v].empty() ? &labels.vertex_patches[v] : nullptr;
+  };
   std::vector<char> kind(mesh.V.rows(), 0), held(mesh.V.rows(), 0);
-  if (!feature.empty() && !creases.empty())
+  if (!feature.empty() && (!creases.empty() || parts))
     for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
       const Eigen::Vector3d x = mesh.V.row(v).transpose();
-      if (feature[v] == 2 && creases.closest_corner(x) <= 0.5 * hv[v]) kind[v] = held[v] = 2;
-      else if (feature[v] >= 1 && creases.closest(x) <= 0.5 * hv[v]) kind[v] = 1;
+      const std::vector<int>* L = own(v);
+      const double to_corner = L ? parts->closest_corner(*L, x) : creases.closest_corner(x);
+      const double to_crease = L ? (L->size() == 2 ? parts->closest_on_crease((*L)[0], (*L)[1], x)
+                                                   : std::numeric_limits<double>::infinity())
+                                 : creases.closest(x);
+      if (feature[v] == 2 && to_corner <= 0.5 * hv[v]) kind[v] = held[v] = 2;
+      else if (feature[v] >= 1 && to_crease <= 0.5 * hv[v]) kind[v] = 1;
     }
   Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), {}};
   auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
@@ -91,15 +107,29 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       if (!on_surface[v]) continue;
       const Eigen::Vector3d x = mesh.V.row(v).transpose();
       Eigen::Vector3d cp, dir;
+      const std::vector<int>* L = own(v);
       if (kind[v] == 2) {
-        creases.closest_corner(x, &cp);
+        if (L) parts->closest_corner(*L, x, &cp);
+        else creases.closest_corner(x, &cp);
       } else if (kind[v] == 1) {
-        creases.closest(x, &cp, &dir);
+        if (L) parts->closest_on_crease((*L)[0], (*L)[1], x, &cp, &dir);
+        else creases.closest(x, &cp, &dir);
         // the two normals of the crease line
         const Eigen::Vector3d a = std::abs(dir.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
         const Eigen::Vector3d n1 = dir.cross(a).normalized();
         slide.n1.row(v) = n1.transpose();
         slide.n2.row(v) = dir.cross(n1).normalized().transpose();
+      } else if (L) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const int P : *L) {
+          Eigen::Vector3d y, n;
+          const double d = parts->closest_on_patch(P, x, &y, &n);
+          if (d < best) {
+            best = d;
+            cp = y;
+            slide.n1.row(v) = n.transpose();
+          }
+        }
       } else {
         slide.n1.row(v) = closest(x, cp).transpose();
       }

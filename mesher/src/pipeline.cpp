@@ -41,7 +41,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     OptimizeReport r1;
     OptimizeParams op1 = p.optimize;
     if (a + 1 < p.core_offsets.size()) op1.give_up_fraction = 0.5;  // the next offset is there
-    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, op1, out.grid.mesh, &r1, &o1);
+    (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op1, out.grid.mesh, &r1, &o1);
     // Inverted hexes the magnified-space optimizer leaves have not been untangled in the original
     // space either (elephant at core offset 0.1: 204 left after 77 s of both), so a thicker
     // padding is tried at once.
@@ -67,7 +67,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     st.push_back(mb);
     say("optimizing");
     StageStats o2("optimize");
-    out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, p.optimize, out.mesh, nullptr, &o2);
+    out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, out.grid.labels, p.optimize, out.mesh, nullptr, &o2);
     out.core_offset = gp.core_offset;
     if (!out.optimized && a + 1 < p.core_offsets.size())
       o2.warn(out.optimized.message() + " with core offset " + std::to_string(gp.core_offset) + ": trying a thicker padding");

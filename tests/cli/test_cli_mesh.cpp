@@ -65,19 +65,25 @@ TEST(CliMesh, NoRoiGivesAUniformMesh) {
 TEST(CliMesh, PillowingKeepsAnObliqueCrease) {
   const std::string off = test::tmp_path("pillow_plate.off");
   ASSERT_EQ(run("shape plate_with_hole -o " + off + " --set t=0.5").code, 0);
-  auto hausdorff = [&](const std::string& extra, const std::string& name) {
+  auto hausdorff = [&](int hexes, const std::string& extra, const std::string& name) {
     const std::string out = test::tmp_path(name + ".vtu");
-    const CliRun c = run("mesh " + off + " -o " + out + " --roi none --target-hex 4500 --grid-axes xyz " + extra);
+    const CliRun c = run("mesh " + off + " -o " + out + " --roi none --target-hex " + std::to_string(hexes) +
+                         " --grid-axes xyz " + extra);
     EXPECT_EQ(c.code, 0) << c.err;
     const nlohmann::json j = read_json(test::tmp_path(name + ".report.json"));
     EXPECT_EQ(j["quality"]["inverted_count"].get<long long>(), 0);
     EXPECT_GT(j["quality"]["min_scaled_jacobian"].get<double>(), 0.3);
-    EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 4500.0, 0.15 * 4500) << name;
+    EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), hexes, 0.15 * hexes) << name;
     return j["quality"]["hausdorff_permille"].get<double>();
   };
-  const double plain = hausdorff("", "plate_plain"), pillowed = hausdorff("--pillow", "plate_pillowed");
-  EXPECT_LT(pillowed, 3.0);
-  EXPECT_GT(plain, 2 * pillowed) << "the plain padding cuts the crease";
+  // at 2,250 hexes the plate is under three elements thick and the hole's crease crosses the
+  // grid at every angle: the sheets must be built on the moved crease vertices to stay valid
+  for (const int n : {4500, 2250}) {
+    const std::string tag = "plate_" + std::to_string(n);
+    const double plain = hausdorff(n, "", tag + "_plain"), pillowed = hausdorff(n, "--pillow", tag + "_pillowed");
+    EXPECT_LT(pillowed, 3.0) << n;
+    EXPECT_GT(plain, 2 * pillowed) << n << ": the plain padding cuts the crease";
+  }
 }
 
 TEST(CliMesh, BadOptionsAreUsageErrors) {

@@ -51,7 +51,7 @@ TEST(ExtractGrid, SphereGivesAManifoldMeshWithItsSurfaceOnTheSphere) {
   // then the optimizer leaves no inverted element, and a usable minimum
   HexMesh m = g.mesh;
   OptimizeReport r;
-  const Status o = optimize_hex(s, g.on_surface, g.feature, OptimizeParams{}, m, &r);
+  const Status o = optimize_hex(s, g.on_surface, g.feature, g.labels, OptimizeParams{}, m, &r);
   EXPECT_TRUE(o.ok()) << o.message();
   EXPECT_EQ(r.inverted_after, 0);
   EXPECT_GT(r.min_sj_after, 0.3);
@@ -85,6 +85,42 @@ TEST(FeatureEdges, BoxHasTwelveCreasesAndEightCorners) {
   EXPECT_EQ(FeatureEdges(uv_sphere(1, 32), 45).creases(), 0) << "a smooth surface has none";
 }
 
+TEST(PatchSurface, ClosestPointsStayOnTheGivenPatches) {
+  const TriMesh b = test::box_surface(2, 1, 1);
+  int count = 0;
+  const std::vector<int> patch = surface_patches(b, 45, count);
+  ASSERT_EQ(count, 6) << "a box has six faces";
+  const PatchSurface parts(b, patch, count);
+  // the patch of each face, by a point on it
+  auto patch_at = [&](const Eigen::Vector3d& x) {
+    int f = -1;
+    TriangleTree(b.V, b.F).squared_distance(x, nullptr, &f);
+    return patch[f];
+  };
+  const int bottom = patch_at({1, 0.5, 0}), front = patch_at({1, 0, 0.5}), top = patch_at({1, 0.5, 1}),
+            left = patch_at({0, 0.5, 0.5});
+  // a point just above the bottom face near its front edge: restricted to the front face it goes
+  // to that face (the whole-surface projection would take the bottom)
+  const Eigen::Vector3d x(1, 0.05, 0.01);
+  Eigen::Vector3d cp, n;
+  EXPECT_NEAR(parts.closest_on_patch(front, x, &cp, &n), 0.05, 1e-12);
+  EXPECT_NEAR(cp.y(), 0, 1e-12);
+  EXPECT_NEAR(n.y(), -1, 1e-12) << "the front face's outward normal";
+  EXPECT_NEAR(parts.closest_on_patch(bottom, x), 0.01, 1e-12);
+  // the crease of a pair that meets, none for a pair that does not
+  Eigen::Vector3d dir;
+  EXPECT_NEAR(parts.closest_on_crease(front, bottom, x, &cp, &dir), std::hypot(0.05, 0.01), 1e-12);
+  EXPECT_NEAR(cp.y(), 0, 1e-12);
+  EXPECT_NEAR(cp.z(), 0, 1e-12);
+  EXPECT_NEAR(std::abs(dir.x()), 1, 1e-12);
+  EXPECT_TRUE(std::isinf(parts.closest_on_crease(top, bottom, x)));
+  // the corner of three patches; none for three faces without a common corner
+  EXPECT_NEAR(parts.closest_corner({bottom, front, left}, x, &cp), (x - Eigen::Vector3d::Zero()).norm(), 1e-12);
+  EXPECT_NEAR(cp.norm(), 0, 1e-12);
+  EXPECT_TRUE(std::isinf(parts.closest_corner({bottom, top, left}, x)));
+  EXPECT_TRUE(std::isinf(parts.closest_on_patch(count, x))) << "an unknown patch";
+}
+
 TEST(ExtractGrid, AxisAlignedBoxKeepsItsEdgesAndCorners) {
   // the grid along x, y, z: the padding puts vertices on the box's creases and corners, and the
   // optimizer keeps them there, so the hex boundary is the box itself
@@ -99,7 +135,7 @@ TEST(ExtractGrid, AxisAlignedBoxKeepsItsEdgesAndCorners) {
   EXPECT_GT(g.feature_vertices, 40);
   HexMesh m = g.mesh;
   OptimizeReport r;
-  ASSERT_TRUE(optimize_hex(b, g.on_surface, g.feature, OptimizeParams{}, m, &r).ok());
+  ASSERT_TRUE(optimize_hex(b, g.on_surface, g.feature, g.labels, OptimizeParams{}, m, &r).ok());
   EXPECT_GT(r.min_sj_after, 0.5);
   QualityReport q;
   ASSERT_TRUE(quality_report(m, &b, QualityParams{}, q).ok());

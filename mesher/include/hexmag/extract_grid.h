@@ -6,6 +6,7 @@
 /// quads to their projections on the surface, so no hex has two faces on the surface across a
 /// feature (the padding of octree and polycube meshers; Marechal 2009, Gregson et al. 2011).
 #include "hexmag/status.h"
+#include "hexmag/features.h"
 #include "hexmag/types.h"
 
 namespace hexmag {
@@ -35,9 +36,13 @@ struct GridHexMesh {
   /// the surface at points completing a parallelogram (box) that lies on the surface, goes to
   /// that point: the padding then follows box-like edges instead of cutting them.
   std::vector<char> feature;
+  /// With the pillowing (GridParams::pillow_patches): the surface's patches and each boundary
+  /// vertex's, for the optimizer's projections.  Empty otherwise.
+  SurfaceLabels labels;
   double h = 0;
   long long feature_vertices = 0;  ///< outer vertices put on creases and corners
   long long pillow_hexes = 0;      ///< hexes the pillowing by patch added
+  long long relabelled_quads = 0;  ///< boundary quads relabelled to make the patch regions manifold
   long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
   long long detached_cells = 0;  ///< core cells dropped for lying apart from its largest part
 };

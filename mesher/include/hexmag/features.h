@@ -3,6 +3,10 @@
 /// Sharp features of a triangle surface: its creases (edges whose dihedral angle exceeds a
 /// threshold) and corners (vertices where three or more creases meet), with closest-point
 /// queries, so hex vertices put on a crease or a corner can be kept there.
+#include <array>
+#include <map>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "hexmag/aabb.h"
@@ -32,6 +36,49 @@ class FeatureEdges {
   std::vector<Eigen::Vector3d> a_, b_;  // crease segments
   std::vector<Eigen::Vector3d> corners_;
   BoxTree tree_;
+};
+
+/// The patches of a surface: edge-connected triangles between creases (dihedral angle over
+/// crease_deg), numbered in the order of their first triangle.
+std::vector<int> surface_patches(const TriMesh& surface, double crease_deg, int& count);
+
+/// The patches of a surface a hex mesh's boundary vertices belong to: those of each vertex's
+/// boundary quads (one: inside a patch, two: on their crease, three or more: at a corner).
+struct SurfaceLabels {
+  std::vector<int> face_patch;                   ///< #F of the surface: its patch; empty: no labels
+  int count = 0;                                 ///< number of patches
+  std::vector<std::vector<int>> vertex_patches;  ///< #V of the hex mesh, sorted; empty inside
+  bool empty() const { return face_patch.empty(); }
+};
+
+/// A surface cut into patches, for closest points restricted to one patch, to the crease between
+/// two given patches, or to a corner of three: a hex boundary vertex labelled with its quads'
+/// patches stays on its own part of the surface instead of jumping to the nearest one (a vertex
+/// of a plate's face beside a hole, pulled onto the hole's wall).
+class PatchSurface {
+ public:
+  /// @param face_patch  #F patch of each triangle (0 .. count-1)
+  PatchSurface(const TriMesh& surface, const std::vector<int>& face_patch, int count);
+  int count() const { return static_cast<int>(trees_.size()); }
+  /// Distance from x to patch P; that point and the unit normal of its triangle.  Infinite for an
+  /// unknown or empty patch.
+  double closest_on_patch(int P, const Eigen::Vector3d& x, Eigen::Vector3d* cp = nullptr,
+                          Eigen::Vector3d* normal = nullptr) const;
+  /// Distance from x to the crease between patches P and Q; that point and the crease's unit
+  /// direction there.  Infinite when they do not meet.
+  double closest_on_crease(int P, int Q, const Eigen::Vector3d& x, Eigen::Vector3d* cp = nullptr,
+                           Eigen::Vector3d* dir = nullptr) const;
+  /// Distance from x to the nearest surface vertex in three or more of `labels`' patches; that
+  /// vertex.  Infinite when there is none.
+  double closest_corner(const std::vector<int>& labels, const Eigen::Vector3d& x, Eigen::Vector3d* cp = nullptr) const;
+
+ private:
+  TriMesh surface_;
+  std::vector<std::vector<int>> faces_;                                   // per patch
+  std::vector<std::unique_ptr<TriangleTree>> trees_;                      // per patch
+  std::map<std::pair<int, int>, std::vector<std::array<int, 2>>> creases_;  // by patch pair
+  std::vector<int> corners_;                                              // vertices of >= 3 patches
+  std::vector<std::vector<int>> vertex_patches_;
 };
 
 /// Planar patches of a surface: maximal edge-connected sets of triangles whose normals lie

@@ -46,10 +46,12 @@ struct OptimizeReport {
 /// @param[in]     on_surface  #V flags
 /// @param[in]     feature     empty, or #V: 1 the vertex stays on a crease of the surface (it
 ///                            slides along it), 2 on a corner (it is held there)
+/// @param[in]     labels      empty, or the patches of the surface and of each boundary vertex:
+///                            a vertex then stays on its patches (their crease, their corner)
 /// @param[in,out] mesh        #V x 3 positions are changed, #H x 8 kept
 /// @return error if an element stays inverted
 Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const std::vector<char>& feature,
-                    const OptimizeParams& params,
+                    const SurfaceLabels& labels, const OptimizeParams& params,
                     HexMesh& mesh, OptimizeReport* report = nullptr, StageStats* stats = nullptr);
 
 }  // namespace hexmag
