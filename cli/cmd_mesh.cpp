@@ -75,8 +75,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3")
+      .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; 3 helps bunny00's paws and fandisk, breaks elephant (see bench/README.md) (0: off)", "0")
       .option("fit-weight", "W", "pull of the surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md)", "0")
-      .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (helps the plate with a hole, breaks fandisk and anchor: see bench/README.md)");
+      .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
   const MagnifyOptions opts = read_magnify_options(args);
@@ -111,11 +112,25 @@ int cmd_mesh(int argc, char** argv) {
     std::cerr << "hexmag mesh: " << s.message() << "\n";
     return 1;
   }
+  ThinRoiParams tp;
+  tp.target_hexes = gp.target_hexes;
+  tp.elements_across = args.number("thin", 0.0, 100.0);
+  tp.max_scale = opts.segment.max_scale;
+  int thin_rois = 0;
+  if (tp.elements_across > 0 && args.str("roi") == "auto" && args.all("scale").empty()) {
+    const double t0 = now_seconds();
+    if (!(s = add_thin_rois(seg, tp, &thin_rois))) return fail(s);
+    StageStats th("thin parts");
+    th.seconds = seconds_since(t0);
+    th.add("rois", thin_rois);
+    stages.push_back(th);
+  }
   // boxes of the automatic ROIs, where the adaptivity is measured (also with --roi none)
   std::vector<RoiBox> measure_boxes;
   {
     Segmentation autoseg = seg;
     if (!(s = select_rois("auto", {}, opts.segment, autoseg))) return fail(s);
+    if (tp.elements_across > 0 && args.str("roi") == "none" && !(s = add_thin_rois(autoseg, tp))) return fail(s);
     const Segmentation& from = args.str("roi") == "none" && args.all("scale").empty() ? autoseg : seg;
     for (const auto& g : from.segments) {
       if (!g.roi) continue;
@@ -149,9 +164,15 @@ int cmd_mesh(int argc, char** argv) {
   q_stats.add("min_sj", q.min_scaled_jacobian);
   q_stats.add("avg_sj", q.avg_scaled_jacobian);
   q_stats.add("hausdorff_permille", q.hausdorff_permille);
-  if (q.hausdorff_permille > 10)
+  if (q.hausdorff_permille > 10) {
+    const bool missing = q.hausdorff_ref_to_mesh >= q.hausdorff_mesh_to_ref;
+    const Eigen::Vector3d& at = missing ? q.hausdorff_ref_to_mesh_at : q.hausdorff_mesh_to_ref_at;
+    char where[160];
+    std::snprintf(where, sizeof where, " (largest at %s (%.4g, %.4g, %.4g))", missing ? "the input point" : "the hex boundary point",
+                  at[0], at[1], at[2]);
     q_stats.warn("the hex boundary is " + std::to_string(q.hausdorff_permille) +
-                 " per mille of the diagonal from the input: parts thinner than the elements are missing or cut");
+                 " per mille of the diagonal from the input: parts thinner than the elements are missing or cut" + where);
+  }
   const Density dens = hex_density(mesh, measure_boxes);
   stages.push_back(q_stats);
 

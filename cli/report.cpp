@@ -31,6 +31,8 @@ nlohmann::json to_json(const QualityReport& r) {
     j["hausdorff_permille"] = r.hausdorff_permille;
     j["hausdorff_mesh_to_ref_permille"] = r.hausdorff_mesh_to_ref;
     j["hausdorff_ref_to_mesh_permille"] = r.hausdorff_ref_to_mesh;
+    j["hausdorff_mesh_to_ref_at"] = {r.hausdorff_mesh_to_ref_at[0], r.hausdorff_mesh_to_ref_at[1], r.hausdorff_mesh_to_ref_at[2]};
+    j["hausdorff_ref_to_mesh_at"] = {r.hausdorff_ref_to_mesh_at[0], r.hausdorff_ref_to_mesh_at[1], r.hausdorff_ref_to_mesh_at[2]};
   }
   return j;
 }

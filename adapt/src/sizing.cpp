@@ -123,42 +123,27 @@ Status rois_from_scale(const Segmentation& base, const TetMesh& tets, const Eige
   if (tet_scale.size() != tets.T.rows()) return Status::error("ROI clusters: one factor per tet expected");
   // each surface face's factor: that of the tet it bounds
   const std::vector<int> tet_of = face_tets(tets, s.F);
-  Eigen::VectorXd factor(nf), area(nf);
+  Eigen::VectorXd factor(nf);
   for (Eigen::Index f = 0; f < nf; ++f) {
     if (tet_of[f] < 0) return Status::error("ROI clusters: surface face " + std::to_string(f) + " bounds no tet");
     factor[f] = tet_scale[tet_of[f]];
-    const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
-    area[f] = 0.5 * (b - a).cross(c - a).norm();
   }
-  // edge-connected clusters of the faces that ask for refinement
-  int clusters = 0;
-  const std::vector<int> cluster = face_components(
-      s.F, [&](int f) { return factor[f] >= p.min_factor; }, [](int, int) { return true; }, &clusters);
-  std::vector<double> c_area(clusters, 0), c_weighted(clusters, 0);
-  for (Eigen::Index f = 0; f < nf; ++f)
-    if (cluster[f] >= 0) {
-      c_area[cluster[f]] += area[f];
-      c_weighted[cluster[f]] += area[f] * factor[f];
-    }
-  // the largest clusters above the area floor, largest first (ties by first face: deterministic)
-  const double total = area.sum();
-  std::vector<int> order;
-  for (int c = 0; c < static_cast<int>(c_area.size()); ++c)
-    if (c_area[c] >= p.min_area_fraction * total) order.push_back(c);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c_area[a] > c_area[b]; });
-  if (static_cast<int>(order.size()) > p.max_rois) order.resize(p.max_rois);
+  const FaceClusters fc =
+      refinement_clusters(s, factor, [](int) { return true; }, p.min_factor, p.min_area_fraction, p.max_rois);
+  const std::vector<int>& order = fc.kept;
+  const std::vector<int>& cluster = fc.cluster;
   // a cluster covering the whole surface leaves no base for its box: magnify_volume needs one
   double kept = 0;
-  for (const int c : order) kept += c_area[c];
-  if (order.empty() || kept >= 0.999 * total) return {};
-  std::vector<int> segment_of(c_area.size(), 0);
+  for (const int c : order) kept += fc.area[c];
+  if (order.empty() || kept >= 0.999 * fc.surface_area) return {};
+  std::vector<int> segment_of(fc.area.size(), 0);
   for (size_t k = 0; k < order.size(); ++k) segment_of[order[k]] = static_cast<int>(k) + 1;
   for (Eigen::Index f = 0; f < nf; ++f) out.face_segment[f] = cluster[f] >= 0 ? segment_of[cluster[f]] : 0;
   Status st = segments_from_labels(out);
   if (!st) return st;
   for (size_t k = 0; k < order.size(); ++k) {
     Segment& g = out.segments[k + 1];
-    const double f = c_weighted[order[k]] / c_area[order[k]];
+    const double f = fc.mean_factor[order[k]];
     g.roi = true;
     g.scale = {f, f, f};
   }

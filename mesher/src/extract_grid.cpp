@@ -442,6 +442,35 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) core[g.cell(i, j, k)] = cell_depth(i, j, k) >= p.core_offset;
+  // A cell whose corners all lie inside can still straddle a thin gap of the outside (the wedge
+  // between the bunny's paw and chin, two tubes of the knot passing within an element): then a
+  // segment between two of its corners (an edge, a face or body diagonal) crosses the surface.
+  // Such a cell is cut: it is not core, and the manifold repair takes it only when no other cell
+  // of the block will do.  Only cells with a corner within sqrt(3) h of the surface can be cut.
+  std::vector<char> cut(g.cells(), 0);
+  {
+    std::vector<std::array<int, 2>> segs;
+    for (int a = 0; a < 8; ++a)
+      for (int b = a + 1; b < 8; ++b) segs.push_back({a, b});
+    for (int k = 0; k < g.n[2]; ++k)
+      for (int j = 0; j < g.n[1]; ++j)
+        for (int i = 0; i < g.n[0]; ++i) {
+          const long long c0 = g.cell(i, j, k);
+          if (cell_depth(i, j, k) < 0 || cell_depth(i, j, k) > 1.74f) continue;
+          for (const auto& [a, b] : segs) {
+            const Eigen::Vector3d xa = g.point(i + kCorner[a][0], j + kCorner[a][1], k + kCorner[a][2]);
+            const Eigen::Vector3d d = g.point(i + kCorner[b][0], j + kCorner[b][1], k + kCorner[b][2]) - xa;
+            if (tree.ray_hit(xa, d.normalized(), d.norm()) > 0) {
+              cut[c0] = 1;
+              break;
+            }
+          }
+          if (cut[c0] && core[c0]) {
+            core[c0] = 0;
+            ++out.cut_cells;
+          }
+        }
+  }
   // manifold repair: at every lattice vertex whose 2x2x2 block is non-manifold, add the missing
   // cell of that block lying deepest inside; repeat until no vertex needs it
   for (int round = 0;; ++round) {
@@ -457,7 +486,8 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
           float depth = -1e30f;
           for (int b = 0; b < 8; ++b) {
             if (mask >> b & 1) continue;
-            const float d = cell_depth(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1));
+            const long long cb = g.cell(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1));
+            const float d = cell_depth(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1)) - (cut[cb] ? 1e6f : 0.f);
             if (d > depth) {
               depth = d;
               best = b;
@@ -649,6 +679,7 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
     stats->add("repaired_cells", static_cast<double>(out.repaired_cells));
     stats->add("outer_by_ray", static_cast<double>(by_ray));
     stats->add("detached_cells", static_cast<double>(out.detached_cells));
+    stats->add("cut_cells", static_cast<double>(out.cut_cells));
     stats->add("feature_vertices", static_cast<double>(out.feature_vertices));
     stats->add("pillow_hexes", static_cast<double>(out.pillow_hexes));
     if (p.pillow_patches) stats->add("relabelled_quads", static_cast<double>(out.relabelled_quads));

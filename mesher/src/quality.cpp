@@ -151,18 +151,26 @@ void sample_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
     }
 }
 
-double one_sided(const TriMesh& from, const TriangleTree& to, double spacing) {
+// Largest distance from the samples of `from` to `to`, and the sample where it is attained.
+double one_sided(const TriMesh& from, const TriangleTree& to, double spacing, Eigen::Vector3d* at) {
   double worst = 0;
+  Eigen::Vector3d where = from.V.rows() ? Eigen::Vector3d(from.V.row(0).transpose()) : Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> pts;
   for (Eigen::Index f = 0; f < from.F.rows(); ++f) {
     pts.clear();
     sample_triangle(from.V.row(from.F(f, 0)), from.V.row(from.F(f, 1)), from.V.row(from.F(f, 2)),
                     spacing, pts);
-    for (const auto& p : pts) worst = std::max(worst, to.squared_distance(p));
+    for (const auto& p : pts) {
+      const double d = to.squared_distance(p);
+      if (d > worst) {
+        worst = d;
+        where = p;
+      }
+    }
   }
+  if (at) *at = where;
   return std::sqrt(worst);
 }
-
 
 }  // namespace
 
@@ -206,9 +214,13 @@ TriMesh hex_boundary_surface(const HexMesh& mesh) {
   return s;
 }
 
-std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing) {
+std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing,
+                                             std::array<Eigen::Vector3d, 2>* where) {
   const TriangleTree ta(a.V, a.F), tb(b.V, b.F);
-  return {one_sided(a, tb, spacing), one_sided(b, ta, spacing)};
+  std::array<Eigen::Vector3d, 2> at;
+  const std::pair<double, double> d{one_sided(a, tb, spacing, &at[0]), one_sided(b, ta, spacing, &at[1])};
+  if (where) *where = at;
+  return d;
 }
 
 Status quality_report(const HexMesh& mesh, const TriMesh* reference, const QualityParams& params,
@@ -264,7 +276,10 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     const double diag =
         (reference->V.colwise().maxCoeff() - reference->V.colwise().minCoeff()).norm();
     const TriMesh boundary = hex_boundary_surface(mesh);
-    const auto [m2r, r2m] = hausdorff_distance(boundary, *reference, params.hausdorff_spacing_rel * diag);
+    std::array<Eigen::Vector3d, 2> at;
+    const auto [m2r, r2m] = hausdorff_distance(boundary, *reference, params.hausdorff_spacing_rel * diag, &at);
+    r.hausdorff_mesh_to_ref_at = at[0];
+    r.hausdorff_ref_to_mesh_at = at[1];
     r.has_hausdorff = true;
     r.hausdorff_mesh_to_ref = 1000.0 * m2r / diag;
     r.hausdorff_ref_to_mesh = 1000.0 * r2m / diag;
@@ -309,6 +324,13 @@ std::string format_quality_table(const QualityReport& r) {
     line("Hausdorff (per mille of ref diag)",
          num(r.hausdorff_permille, "%.3f") + "  (mesh->ref " + num(r.hausdorff_mesh_to_ref, "%.3f") +
              ", ref->mesh " + num(r.hausdorff_ref_to_mesh, "%.3f") + ")");
+  if (r.has_hausdorff) {
+    auto point = [&](const Eigen::Vector3d& x) {
+      return "(" + num(x[0], "%.4g") + ", " + num(x[1], "%.4g") + ", " + num(x[2], "%.4g") + ")";
+    };
+    line("  largest mesh->ref at", point(r.hausdorff_mesh_to_ref_at));
+    line("  largest ref->mesh at", point(r.hausdorff_ref_to_mesh_at));
+  }
   return out;
 }
 

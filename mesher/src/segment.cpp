@@ -406,6 +406,100 @@ Status segments_from_labels(Segmentation& seg) {
   return {};
 }
 
+FaceClusters refinement_clusters(const TriMesh& m, const Eigen::VectorXd& factor, const std::function<bool(int)>& member,
+                                 double min_factor, double min_area_fraction, int max_clusters) {
+  FaceClusters out;
+  const int nf = static_cast<int>(m.F.rows());
+  Eigen::VectorXd area(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    area[f] = 0.5 * (b - a).cross(c - a).norm();
+  }
+  out.surface_area = area.sum();
+  int count = 0;
+  out.cluster = face_components(
+      m.F, [&](int f) { return member(f) && factor[f] >= min_factor; }, [](int, int) { return true; }, &count);
+  out.area.assign(count, 0);
+  out.mean_factor.assign(count, 0);
+  for (int f = 0; f < nf; ++f)
+    if (out.cluster[f] >= 0) {
+      out.area[out.cluster[f]] += area[f];
+      out.mean_factor[out.cluster[f]] += area[f] * factor[f];
+    }
+  for (int c = 0; c < count; ++c) {
+    out.mean_factor[c] /= out.area[c];
+    if (out.area[c] >= min_area_fraction * out.surface_area) out.kept.push_back(c);
+  }
+  std::stable_sort(out.kept.begin(), out.kept.end(), [&](int a, int b) { return out.area[a] > out.area[b]; });
+  if (static_cast<int>(out.kept.size()) > max_clusters) out.kept.resize(max_clusters);
+  return out;
+}
+
+Status add_thin_rois(Segmentation& seg, const ThinRoiParams& p, int* added) {
+  if (added) *added = 0;
+  const TriMesh& m = seg.surface;
+  const int nf = static_cast<int>(m.F.rows());
+  if (nf == 0 || seg.face_segment.size() != nf) return Status::error("thin ROIs: no segmented surface");
+  if (seg.face_sdf.size() != nf) {
+    const Status s = cgal::shape_diameter(m, seg.face_sdf);
+    if (!s) return Status::error("thin ROIs: " + s.message());
+  }
+  // volume (divergence theorem) and the magnified volume the segmentation's ROIs will add
+  double volume = 0;
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    volume += a.dot(b.cross(c)) / 6;
+  }
+  double magnified = std::abs(volume);
+  for (const auto& g : seg.segments)
+    if (g.roi) magnified += (g.scale[0] * g.scale[1] * g.scale[2] - 1) * g.area * g.feature_size / 2;
+  const double h = std::cbrt(magnified / static_cast<double>(std::max<long long>(p.target_hexes, 1)));
+  Eigen::VectorXd factor(nf);
+  for (int f = 0; f < nf; ++f) {
+    const double t = seg.face_sdf[f];
+    factor[f] = t > 0 ? std::min(p.elements_across * h / t, p.max_scale) : 1.0;
+  }
+  const FaceClusters fc = refinement_clusters(
+      m, factor, [&](int f) { return !seg.segments[seg.face_segment[f]].roi; }, p.min_factor, p.min_area_fraction,
+      p.max_rois);
+  const std::vector<int>& order = fc.kept;
+  const std::vector<int>& cluster = fc.cluster;
+  const int clusters = static_cast<int>(fc.area.size());
+  if (order.empty()) return {};
+  // new labels: the old segments that keep a face, in their order, then the clusters
+  const int old_count = static_cast<int>(seg.segments.size());
+  std::vector<int> new_id(clusters, -1);
+  for (size_t k = 0; k < order.size(); ++k) new_id[order[k]] = old_count + static_cast<int>(k);
+  Eigen::VectorXi label = seg.face_segment;
+  for (int f = 0; f < nf; ++f)
+    if (cluster[f] >= 0 && new_id[cluster[f]] >= 0) label[f] = new_id[cluster[f]];
+  std::vector<int> compact(old_count + order.size(), -1);
+  int next = 0;
+  std::vector<char> used(compact.size(), 0);
+  for (int f = 0; f < nf; ++f) used[label[f]] = 1;
+  for (size_t i = 0; i < compact.size(); ++i)
+    if (used[i]) compact[i] = next++;
+  std::vector<Segment> before = seg.segments;
+  for (int f = 0; f < nf; ++f) seg.face_segment[f] = compact[label[f]];
+  Status s = segments_from_labels(seg);
+  if (!s) return s;
+  for (int i = 0; i < old_count; ++i)
+    if (compact[i] >= 0) {
+      Segment& g = seg.segments[compact[i]];
+      g.roi = before[i].roi;
+      g.scale = before[i].scale;
+      g.sdf_radius = before[i].sdf_radius;
+    }
+  for (size_t k = 0; k < order.size(); ++k) {
+    Segment& g = seg.segments[compact[old_count + k]];
+    const double f = fc.mean_factor[order[k]];
+    g.roi = true;
+    g.scale = {f, f, f};
+  }
+  if (added) *added = static_cast<int>(order.size());
+  return {};
+}
+
 Status select_rois(const std::string& roi, const std::vector<std::string>& scales, const SegmentParams& p,
                    Segmentation& seg) {
   const int ns = static_cast<int>(seg.segments.size());

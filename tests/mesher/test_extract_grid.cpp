@@ -148,16 +148,16 @@ TEST(ExtractGrid, AxisAlignedBoxKeepsItsEdgesAndCorners) {
 TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
   // a unit sphere and, apart from it, a small one that holds only a few grid cells: those would
   // be a floating block of hexes (six more rigid modes), so they are dropped
-  auto two_spheres = [](double r2) {
+  auto two_spheres = [](double r2, double gap) {
     const TriMesh a = uv_sphere(1.0, 32), b0 = uv_sphere(r2, 16);
     TriMesh s;
     s.V.resize(a.V.rows() + b0.V.rows(), 3);
-    s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(1.2 + r2, 0, 0));
+    s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(1 + gap + r2, 0, 0));
     s.F.resize(a.F.rows() + b0.F.rows(), 3);
     s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
     return s;
   };
-  const TriMesh s = two_spheres(0.25);
+  const TriMesh s = two_spheres(0.25, 0.2);
   TetMesh t;
   ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
   GridParams p;
@@ -167,10 +167,34 @@ TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
   EXPECT_GT(g.detached_cells, 0);
   for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) EXPECT_LT(g.mesh.V(v, 0), 1.1) << "nothing of the small sphere";
   // two equal spheres: dropping either would lose half the volume, which is an error
-  const TriMesh s2 = two_spheres(1.0);
+  const TriMesh s2 = two_spheres(1.0, 0.2);
   TetMesh t2;
   ASSERT_TRUE(tetrahedralize(s2, TetParams{}, t2).ok());
   const Status st = extract_grid(t2, s2, p, g);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("falls into 2 parts, the largest holding 5"), std::string::npos) << st.message();
+}
+
+TEST(ExtractGrid, NoCoreCellBridgesAGapNarrowerThanAnElement) {
+  // a unit cube and, 0.005 beyond its +x face, a 0.3 x 0.3 x 0.3 block (the element is 0.1):
+  // grid cells with every corner inside one or the other straddle the gap; they are cut, so the
+  // block's cells lie apart from the cube's and are dropped, and no hex spans the gap
+  const TriMesh a = test::box_surface(1, 1, 1), b0 = test::box_surface(0.3, 0.3, 0.3);
+  const double gap = 0.005;
+  TriMesh s;
+  s.V.resize(a.V.rows() + b0.V.rows(), 3);
+  s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(1 + gap, 0.35, 0.35));
+  s.F.resize(a.F.rows() + b0.F.rows(), 3);
+  s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.h = 0.1;
+  p.principal_axes = false;
+  GridHexMesh g;
+  const Status st = extract_grid(t, s, p, g);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_GT(g.cut_cells, 0);
+  EXPECT_GT(g.detached_cells, 0);
+  for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) EXPECT_LT(g.mesh.V(v, 0), 1 + gap / 2) << "vertex " << v << " beyond the gap";
 }

@@ -213,6 +213,20 @@ TEST(Hausdorff, ShiftedCopyGivesTheShift) {
   }
 }
 
+TEST(Hausdorff, SaysWhereEachDirectionIsLargest) {
+  const TriMesh a = test::box_surface(1, 1, 1);
+  TriMesh b = a;
+  const double xmax = a.V.col(0).maxCoeff();
+  for (Eigen::Index v = 0; v < b.V.rows(); ++v)
+    if (b.V(v, 0) == xmax) b.V(v, 0) += 0.2;  // b stretched along +x by 0.2
+  std::array<Eigen::Vector3d, 2> at;
+  const auto [ab, ba] = hausdorff_distance(a, b, 0.01, &at);
+  EXPECT_NEAR(ab, 0.2, 1e-12);
+  EXPECT_NEAR(ba, 0.2, 1e-12);
+  EXPECT_NEAR(at[0][0], xmax, 1e-12);        // on a's +x face
+  EXPECT_NEAR(at[1][0], xmax + 0.2, 1e-12);  // on b's +x face
+}
+
 TEST(Hausdorff, HexGridBoundaryFitsItsBox) {
   const HexMesh g = test::grid(3, 2, 4, 1.5, 1.0, 2.0);
   const TriMesh box = test::box_surface(1.5, 1.0, 2.0);

@@ -120,3 +120,57 @@ TEST(Segment, UserRoisAndScales) {
   EXPECT_FALSE(select_rois("none", {"1=1e9"}, p, seg).ok());
   EXPECT_FALSE(select_rois("none", {"9=2"}, p, seg).ok());
 }
+
+// A part outside every ROI becomes one once it is thinner than three elements.  With no ROI
+// chosen, the sphere-with-cylinder's cylinder (diameter 0.3, the sphere's 2) is not thin at
+// 10,000 hexes (h about 0.075: 3 h / 0.3 = 0.75) and is at 400 (h about 0.22: 2.2, the sphere
+// 0.33), with the factor 3 h / (2 r).
+TEST(Segment, ThinPartsBecomeRois) {
+  const double R = 1, r = 0.15, L = 1;
+  Segmentation seg = run(sphere_with_cylinder(R, r, L, 48));
+  ASSERT_TRUE(select_rois("none", {}, SegmentParams{}, seg).ok());
+  const Eigen::Index nf = seg.surface.F.rows();
+  ThinRoiParams p;
+  p.target_hexes = 10000;
+  int added = -1;
+  Segmentation fine = seg;
+  ASSERT_TRUE(add_thin_rois(fine, p, &added).ok());
+  EXPECT_EQ(added, 0);
+  EXPECT_EQ(roi_count(fine), 0);
+  // 400 hexes: h = cbrt(volume / 400), volume about 4/3 pi
+  p.target_hexes = 400;
+  p.max_scale = 10;
+  Segmentation coarse = seg;
+  ASSERT_TRUE(add_thin_rois(coarse, p, &added).ok());
+  ASSERT_EQ(added, 1);
+  ASSERT_EQ(roi_count(coarse), 1);
+  EXPECT_EQ(coarse.face_segment.size(), nf);
+  const Segment* roi = nullptr;
+  for (const auto& g : coarse.segments)
+    if (g.roi) roi = &g;
+  const double z0 = std::sqrt(R * R - r * r);
+  long long above = 0, upper = 0, upper_in = 0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    double z = 0;
+    for (int k = 0; k < 3; ++k) z += coarse.surface.V(coarse.surface.F(f, k), 2) / 3;
+    const bool in = coarse.face_segment[f] == roi->id;
+    above += in && z > z0 - 0.1;
+    if (z > z0 + 0.3 && z < z0 + L - 0.05) {
+      ++upper;
+      upper_in += in;
+    }
+  }
+  EXPECT_GE(above, 0.95 * roi->faces) << "the new ROI lies on the cylinder";
+  ASSERT_GT(upper, 50);
+  EXPECT_GE(upper_in, 0.9 * upper);
+  const double h = std::cbrt((4.0 / 3.0 * M_PI * R * R * R + M_PI * r * r * L) / 400);
+  EXPECT_NEAR(roi->scale[0], 3 * h / (2 * r), 0.3 * 3 * h / (2 * r));
+  // a segmentation ROI keeps its flag and factor, and its faces are not taken
+  Segmentation both = seg;
+  both.segments[0].roi = true;
+  both.segments[0].scale = {1.5, 1.5, 1.5};
+  ASSERT_TRUE(add_thin_rois(both, p, &added).ok());
+  long long kept = 0;
+  for (const auto& g : both.segments) kept += g.roi && g.scale[0] == 1.5;
+  EXPECT_EQ(kept, 1);
+}

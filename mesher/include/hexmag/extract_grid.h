@@ -45,6 +45,7 @@ struct GridHexMesh {
   long long relabelled_quads = 0;  ///< boundary quads relabelled to make the patch regions manifold
   long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
   long long detached_cells = 0;  ///< core cells dropped for lying apart from its largest part
+  long long cut_cells = 0;       ///< cells with every corner deep enough kept out of the core because the surface crosses them
 };
 
 /// Hex mesh of the volume of `tets`, whose boundary is `surface` (vertices and triangles).

@@ -2,6 +2,7 @@
 /// @file quality.h
 /// The hex-mesh quality report: scaled Jacobian, singularities, base complex, Hausdorff distance,
 /// sizes.  These are the paper's Table 1 columns (Xu et al. 2017) and HexaLab's vocabulary.
+#include <array>
 #include <map>
 #include <vector>
 
@@ -53,6 +54,8 @@ struct QualityReport {
   double hausdorff_permille = 0;       ///< max of both directions, per mille of reference diag
   double hausdorff_mesh_to_ref = 0;    ///< per mille
   double hausdorff_ref_to_mesh = 0;    ///< per mille
+  Eigen::Vector3d hausdorff_mesh_to_ref_at = Eigen::Vector3d::Zero();  ///< boundary sample farthest from the reference
+  Eigen::Vector3d hausdorff_ref_to_mesh_at = Eigen::Vector3d::Zero();  ///< reference sample farthest from the boundary
 };
 
 /// Measure a hex mesh.
@@ -64,8 +67,10 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
 
 /// Two-sided Hausdorff distance between triangle surfaces, by sampling each at the given spacing
 /// (vertices, edges and interior points) and querying the other exactly (AABB tree).
+/// @param[out] where  nullptr, or the sample of a farthest from b and the sample of b farthest from a
 /// @return {a -> b, b -> a} in absolute units
-std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing);
+std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing,
+                                             std::array<Eigen::Vector3d, 2>* where = nullptr);
 
 /// Boundary of a hex mesh as triangles: each boundary quad becomes 4 triangles around its centre,
 /// which follows the bilinear face more closely than either diagonal split and does not depend

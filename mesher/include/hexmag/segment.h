@@ -5,6 +5,7 @@
 /// from the skeleton's parts of coherent thickness, merged where their feature sizes agree; ROIs
 /// are the segments clearly thinner than the mesh average.
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,43 @@ Status segments_from_labels(Segmentation& seg);
 /// make their segments ROIs.  Errors name the bad id or spec.
 Status select_rois(const std::string& roi, const std::vector<std::string>& scales,
                    const SegmentParams& params, Segmentation& seg);
+
+/// The surface faces that ask for refinement, grouped: edge-connected clusters of the faces f
+/// with member(f) and factor[f] >= min_factor; those of at least min_area_fraction of the
+/// surface's area are kept, largest first (ties by first face), at most max_clusters.
+struct FaceClusters {
+  std::vector<int> cluster;         ///< #F cluster of each face, -1 for none
+  std::vector<int> kept;            ///< the kept clusters, largest first
+  std::vector<double> area;         ///< per cluster
+  std::vector<double> mean_factor;  ///< per cluster, weighted by face area
+  double surface_area = 0;
+};
+FaceClusters refinement_clusters(const TriMesh& surface, const Eigen::VectorXd& factor,
+                                 const std::function<bool(int)>& member, double min_factor,
+                                 double min_area_fraction, int max_clusters);
+
+/// Thin parts as ROIs.  The skeleton gives no branch to a flat bump such as the bunny's paws, so
+/// they stay in the body's segment and, thinner than about three elements, come out of the grid
+/// without a core: the hex boundary cuts them off (bunny00 at 10,000 hexes: 54 per mille).  Here
+/// each face's ray-cast shape diameter t_f is set against the element size h that a uniform mesh
+/// of `target_hexes` elements has once the segmentation's ROIs are magnified (their volume
+/// estimated as area x feature size / 2, a tube's); faces outside every ROI with
+/// elements_across * h / t_f >= min_factor form edge-connected clusters, and each cluster of at
+/// least min_area_fraction of the surface becomes a new ROI segment whose factor is that ratio
+/// (area-weighted over its faces, at most max_scale).
+struct ThinRoiParams {
+  long long target_hexes = 10000;
+  double elements_across = 3;
+  double min_factor = 1.25;
+  double max_scale = 4;
+  double min_area_fraction = 0.002;
+  int max_rois = 8;
+};
+
+/// @param[in,out] seg    a segmentation (ROIs chosen); face_sdf is computed when empty
+/// @param[out]    added  if not null, the number of ROIs added
+/// @return error if the shape diameter fails or the labels cannot be rebuilt
+Status add_thin_rois(Segmentation& seg, const ThinRoiParams& params, int* added = nullptr);
 
 /// Elongation of a segment: area / (2 pi s_j^2), the length-to-radius ratio of a tube of radius
 /// s_j with that area.
