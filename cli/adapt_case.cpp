@@ -64,10 +64,11 @@ Status load_adapt_case(const std::string& path, const std::string& data_dir, Ada
     const std::string axes = mo.value("grid_axes", std::string("principal"));
     if (axes != "principal" && axes != "xyz") return bad("mesh.grid_axes must be 'principal' or 'xyz'");
     c.pipeline.grid.principal_axes = axes == "principal";
-    for (const char* key : {"keep_planes", "pillow"})
+    for (const char* key : {"keep_planes", "float_planes", "pillow"})
       if (mo.contains(key) && !mo[key].is_boolean()) return bad(std::string("mesh.") + key + " must be true or false");
     c.pipeline.grid.pillow_patches = mo.value("pillow", false);
     c.scale_field.keep_planes = mo.value("keep_planes", false);
+    c.scale_field.float_planes = mo.value("float_planes", false);
     c.pipeline.grid.target_hexes = mo.value("target_hex", 2000LL);
     if (c.pipeline.grid.target_hexes < 100 || c.pipeline.grid.target_hexes > 2000000) return bad("mesh.target_hex must be 100 to 2e6");
     StageStats seg("segment");

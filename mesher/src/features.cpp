@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 
 namespace hexmag {
 
@@ -213,9 +214,10 @@ PlanarPatches planar_patches(const TriMesh& s, double angle_deg, double dist_rel
   return out;
 }
 
-long long planar_patch_constraints(const TriMesh& s, const PlanarPatches& patches, Slide& slide,
-                                   std::vector<char>& locked) {
-  const double sin_min = std::sin(20 * std::acos(-1.0) / 180.0);
+namespace {
+
+// The planar patches at each surface vertex.
+std::vector<std::vector<int>> vertex_planar_patches(const TriMesh& s, const PlanarPatches& patches) {
   std::vector<std::vector<int>> vp(s.V.rows());
   for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
     const int p = patches.face_patch[f];
@@ -225,6 +227,46 @@ long long planar_patch_constraints(const TriMesh& s, const PlanarPatches& patche
       if (std::find(l.begin(), l.end(), p) == l.end()) l.push_back(p);
     }
   }
+  return vp;
+}
+
+}  // namespace
+
+long long axis_plane_ties(const TriMesh& s, const PlanarPatches& patches, Eigen::MatrixX3i& tie) {
+  const int np = static_cast<int>(patches.normal.size());
+  std::vector<int> axis(np, -1);
+  for (int p = 0; p < np; ++p)
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(patches.normal[p][k]) > 1 - 1e-6) axis[p] = k;
+  const std::vector<std::vector<int>> vp = vertex_planar_patches(s, patches);
+  // patches of one plane (they meet at a vertex with the same axis) share a group
+  std::vector<int> parent(np);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto all_axis = [&](const std::vector<int>& l) {
+    return !l.empty() && std::all_of(l.begin(), l.end(), [&](int p) { return axis[p] >= 0; });
+  };
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v)
+    if (all_axis(vp[v]))
+      for (const int a : vp[v])
+        for (const int b : vp[v])
+          if (axis[a] == axis[b]) parent[root(a)] = root(b);
+  long long n = 0;
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+    if (!all_axis(vp[v])) continue;
+    for (const int p : vp[v]) tie(v, axis[p]) = root(p);
+    ++n;
+  }
+  return n;
+}
+
+long long planar_patch_constraints(const TriMesh& s, const PlanarPatches& patches, Slide& slide,
+                                   std::vector<char>& locked) {
+  const double sin_min = std::sin(20 * std::acos(-1.0) / 180.0);
+  std::vector<std::vector<int>> vp = vertex_planar_patches(s, patches);
   long long constrained = 0;
   for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
     if (vp[v].empty() || locked[v]) continue;

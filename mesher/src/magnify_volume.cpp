@@ -193,9 +193,20 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
   std::vector<char> locked(original.V.rows(), 0);
   Slide slide{Eigen::MatrixX3d::Zero(original.V.rows(), 3), Eigen::MatrixX3d::Zero(original.V.rows(), 3), {}};
   long long plane_vertices = 0;
-  if (p.keep_planes) {
+  std::vector<char> tied(original.V.rows(), 0);
+  if (p.keep_planes || p.float_planes) {
     const TriMesh surface{original.V.topRows(surface_vertices), surface_faces};
-    plane_vertices = planar_patch_constraints(surface, planar_patches(surface), slide, locked);
+    const PlanarPatches patches = planar_patches(surface);
+    std::vector<char> skip = locked;
+    if (p.float_planes) {
+      slide.tie = Eigen::MatrixX3i::Constant(original.V.rows(), 3, -1);
+      plane_vertices += axis_plane_ties(surface, patches, slide.tie);
+      for (Eigen::Index v = 0; v < surface_vertices; ++v)
+        if ((slide.tie.row(v).array() >= 0).any()) skip[v] = tied[v] = 1;
+    }
+    plane_vertices += planar_patch_constraints(surface, patches, slide, skip);
+    for (Eigen::Index v = 0; v < surface_vertices; ++v)
+      if (skip[v] && !tied[v]) locked[v] = 1;
   }
   // The other surface vertices whose tets all keep factor 1 stay where they are (as the surface
   // outside the ROIs' bands does in magnify_volume).
@@ -205,14 +216,14 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
     for (Eigen::Index t = 0; t < original.T.rows(); ++t)
       for (int k = 0; k < 4; ++k) vmax[original.T(t, k)] = std::max(vmax[original.T(t, k)], tet_scale[t]);
     for (Eigen::Index v = 0; v < surface_vertices; ++v)
-      if (vmax[v] <= 1 + 1e-9 && !locked[v] && slide.n1.row(v).isZero()) {
+      if (vmax[v] <= 1 + 1e-9 && !locked[v] && !tied[v] && slide.n1.row(v).isZero()) {
         locked[v] = 1;
         ++held;
       }
   }
   // With nothing held, start from the mean factor (a uniform scaling about the centroid, which
   // keeps every tet valid and the planes planar); otherwise from the original positions.
-  if (held == 0) {
+  if (held == 0 && !p.float_planes) {
     const Eigen::VectorXd vol = tet_volumes(original);
     const Eigen::RowVector3d c = original.V.colwise().mean();
     const double mean = std::cbrt((tet_scale.array().cube() * vol.array()).sum() / vol.sum());

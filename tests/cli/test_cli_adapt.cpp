@@ -172,3 +172,27 @@ TEST(CliCompare, UniformAndAdaptiveAtTheSameCountAgainstAReference) {
   EXPECT_NEAR(j["uniform"]["qoi"].get<double>(), fr, 0.1 * fr);
   EXPECT_NEAR(j["adaptive"]["qoi"].get<double>(), fr, 0.1 * fr);
 }
+
+// The plate case's floating planes (mesh.float_planes): the first adaptive mesh, refined at the
+// hole while the plate stays flat, has a clearly smaller energy error than the uniform mesh of
+// about the same dofs (measured: 0.0207 at 9,510 dofs against 0.0338 at 9,144).
+TEST(CliAdapt, FloatingPlanesBeatTheUniformMeshOfTheSameSize) {
+  std::string plate = kPlate;
+  const std::string from = R"("mesh": {"target_hex": 800, "grid_axes": "xyz"})";
+  plate.replace(plate.find(from), from.size(), R"("mesh": {"target_hex": 1500, "grid_axes": "xyz", "float_planes": true})");
+  plate.replace(plate.find(R"("t": 1,)"), 7, R"("t": 0.5,)");
+  const std::string c = write_case("adapt_plate_float.json", plate), dir = test::tmp_path("adapt_plate_float_out");
+  const auto r = run("adapt " + c + " -o " + dir + " --iterations 2 --start 1500 --growth 1.5 --max-scale 3 --uniform 2250");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = test::read_json(dir + "/convergence.json");
+  const nlohmann::json *adaptive = nullptr, *uniform = nullptr;
+  for (const auto& row : j["rows"]) {
+    if (row["kind"] == "adaptive" && row["iteration"] == 1) adaptive = &row;
+    if (row["kind"] == "uniform" && row["hex_count"].get<long long>() > 1800) uniform = &row;
+  }
+  ASSERT_TRUE(adaptive && uniform) << j.dump();
+  EXPECT_LT((*adaptive)["dofs"].get<double>(), 1.15 * (*uniform)["dofs"].get<double>());
+  EXPECT_LT((*adaptive)["relative_error"].get<double>(), 0.75 * (*uniform)["relative_error"].get<double>())
+      << "adaptive " << adaptive->dump() << "\nuniform " << uniform->dump();
+  EXPECT_GT((*adaptive)["min_scaled_jacobian"].get<double>(), 0.2);
+}

@@ -104,4 +104,12 @@ PlanarPatches planar_patches(const TriMesh& surface, double angle_deg = 1, doubl
 long long planar_patch_constraints(const TriMesh& surface, const PlanarPatches& patches, Slide& slide,
                                    std::vector<char>& locked);
 
+/// Ties for planar patches normal to a coordinate axis (within 1e-6): at each vertex all of
+/// whose patches are such, coordinate k of the patch normal to axis k joins that patch's group
+/// (patches of one plane share a group), so each patch can move along its normal as a whole
+/// and stays an axis-aligned plane (Slide::tie).  Vertices with any other patch get no tie.
+/// @param[in,out] tie  #V x 3, -1 where not tied (rows beyond the surface's are left alone)
+/// @return the number of vertices tied
+long long axis_plane_ties(const TriMesh& surface, const PlanarPatches& patches, Eigen::MatrixX3i& tie);
+
 }  // namespace hexmag

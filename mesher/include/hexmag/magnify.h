@@ -106,6 +106,12 @@ struct ScaleFieldParams {
   /// 0.088 at 28,398); on the plate the hole's padding, one hex through the fixed thickness,
   /// comes out coarser (bench/README.md, "hexmag adapt").
   bool keep_planes = false;
+  /// Planar patches normal to x, y or z stay planar and parallel to themselves but move as a
+  /// whole (their vertices' normal coordinates are tied), so a part's outline grows with the
+  /// region magnified inside it instead of compressing the rest (the plate's hole can grow, its
+  /// outer faces move out, its thickness stays one value).  Other planar patches, and vertices
+  /// that are also on one, slide as with keep_planes.
+  bool float_planes = false;
 };
 
 /// Volumetric magnification by a scale field (the adaptive loop's route (b)): each tet t of
