@@ -13,6 +13,20 @@
 
 using namespace hexmag;
 
+namespace {
+
+// Two closed surfaces as one: a, and b moved by shift.
+TriMesh join(const TriMesh& a, const TriMesh& b, const Eigen::RowVector3d& shift) {
+  TriMesh s;
+  s.V.resize(a.V.rows() + b.V.rows(), 3);
+  s.V << a.V, (b.V.rowwise() + shift);
+  s.F.resize(a.F.rows() + b.F.rows(), 3);
+  s.F << a.F, (b.F.array() + static_cast<int>(a.V.rows())).matrix();
+  return s;
+}
+
+}  // namespace
+
 TEST(TriangleTree, RayHitsTheNearestTriangle) {
   const TriMesh s = uv_sphere(1.0, 32);
   const TriangleTree tree(s.V, s.F);
@@ -149,13 +163,7 @@ TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
   // a unit sphere and, apart from it, a small one that holds only a few grid cells: those would
   // be a floating block of hexes (six more rigid modes), so they are dropped
   auto two_spheres = [](double r2, double gap) {
-    const TriMesh a = uv_sphere(1.0, 32), b0 = uv_sphere(r2, 16);
-    TriMesh s;
-    s.V.resize(a.V.rows() + b0.V.rows(), 3);
-    s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(1 + gap + r2, 0, 0));
-    s.F.resize(a.F.rows() + b0.F.rows(), 3);
-    s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
-    return s;
+    return join(uv_sphere(1.0, 32), uv_sphere(r2, 16), Eigen::RowVector3d(1 + gap + r2, 0, 0));
   };
   const TriMesh s = two_spheres(0.25, 0.2);
   TetMesh t;
@@ -179,13 +187,8 @@ TEST(ExtractGrid, NoCoreCellBridgesAGapNarrowerThanAnElement) {
   // a unit cube and, 0.005 beyond its +x face, a 0.3 x 0.3 x 0.3 block (the element is 0.1):
   // grid cells with every corner inside one or the other straddle the gap; they are cut, so the
   // block's cells lie apart from the cube's and are dropped, and no hex spans the gap
-  const TriMesh a = test::box_surface(1, 1, 1), b0 = test::box_surface(0.3, 0.3, 0.3);
   const double gap = 0.005;
-  TriMesh s;
-  s.V.resize(a.V.rows() + b0.V.rows(), 3);
-  s.V << a.V, (b0.V.rowwise() + Eigen::RowVector3d(1 + gap, 0.35, 0.35));
-  s.F.resize(a.F.rows() + b0.F.rows(), 3);
-  s.F << a.F, (b0.F.array() + static_cast<int>(a.V.rows())).matrix();
+  const TriMesh s = join(test::box_surface(1, 1, 1), test::box_surface(0.3, 0.3, 0.3), Eigen::RowVector3d(1 + gap, 0.35, 0.35));
   TetMesh t;
   ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
   GridParams p;

@@ -170,85 +170,66 @@ TEST(PlanarPatches, PlateHasSixPlanesAndNoCylinderPatch) {
   }
 }
 
-// A factor of 2 at the hole, falling to 1 at radius 2.5: with keep_planes the plate's faces stay exactly in their
-// planes (its creases stay where the grid padding finds them); without, the faces bulge.
-TEST(MagnifyByScale, KeepsPlanarFacesPlanar) {
+namespace {
+
+// The plate's quarter (half thickness 0.5) with a factor of 2 at the hole falling to 1 at
+// radius 2.5, magnified by scale; per face (top, bottom, x = 0, y = 0, x = 5) the range of its
+// coordinate after the deformation.
+std::array<std::pair<double, double>, 5> plate_face_ranges(const ScaleFieldParams& p) {
   const double t_half = 0.5;
   const TriMesh s = plate_with_hole_quarter(5, 1, t_half, 0.25);
   TetMesh tets;
-  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  EXPECT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
   Eigen::VectorXd f(tets.T.rows());
   for (Eigen::Index k = 0; k < tets.T.rows(); ++k) {
     const Eigen::Vector3d c = tet_centroid(tets, k);
     f[k] = 1 + std::clamp(1 - (std::hypot(c.x(), c.y()) - 1) / 1.5, 0.0, 1.0);
   }
-  auto top_bulge = [&](bool keep) {
-    ScaleFieldParams p;
-    p.keep_planes = keep;
-    VolumeMagnification vm;
-    const Status st = magnify_by_scale(tets, s.F, s.V.rows(), f, p, vm);
-    EXPECT_TRUE(st.ok()) << "keep_planes " << keep << ": " << st.message();
-    EXPECT_EQ(vm.inverted_tets, 0);
-    // spread of each plane's coordinate over its vertices after the deformation
-    std::array<std::pair<double, double>, 4> range;
-    range.fill({1e300, -1e300});
-    auto add = [&](int k, double x) { range[k] = {std::min(range[k].first, x), std::max(range[k].second, x)}; };
-    for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
-      const Eigen::Vector3d x0 = s.V.row(v).transpose(), x1 = vm.deformed.V.row(v).transpose();
-      if (std::abs(x0.z() - t_half) < 1e-12) add(0, x1.z());
-      if (std::abs(x0.z()) < 1e-12) add(1, x1.z());
-      if (std::abs(x0.x()) < 1e-12) add(2, x1.x());
-      if (std::abs(x0.y()) < 1e-12) add(3, x1.y());
-    }
-    double spread = 0;
-    for (const auto& [lo, hi] : range) spread = std::max(spread, hi - lo);
-    return spread;
-  };
-  EXPECT_LT(top_bulge(true), 1e-9);
-  EXPECT_GT(top_bulge(false), 1e-2) << "the test would pass without the constraint";
+  VolumeMagnification vm;
+  const Status st = magnify_by_scale(tets, s.F, s.V.rows(), f, p, vm);
+  EXPECT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(vm.inverted_tets, 0);
+  std::array<std::pair<double, double>, 5> range;
+  range.fill({1e300, -1e300});
+  auto add = [&](int k, double x) { range[k] = {std::min(range[k].first, x), std::max(range[k].second, x)}; };
+  for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
+    const Eigen::Vector3d x0 = s.V.row(v).transpose(), x1 = vm.deformed.V.row(v).transpose();
+    if (std::abs(x0.z() - t_half) < 1e-12) add(0, x1.z());
+    if (std::abs(x0.z()) < 1e-12) add(1, x1.z());
+    if (std::abs(x0.x()) < 1e-12) add(2, x1.x());
+    if (std::abs(x0.y()) < 1e-12) add(3, x1.y());
+    if (std::abs(x0.x() - 5) < 1e-12) add(4, x1.x());
+  }
+  return range;
 }
 
+double largest_spread(const std::array<std::pair<double, double>, 5>& range) {
+  double spread = 0;
+  for (const auto& [lo, hi] : range) spread = std::max(spread, hi - lo);
+  return spread;
+}
+
+}  // namespace
+
+// With keep_planes the plate's faces stay exactly in their planes (its creases stay where the
+// grid padding finds them); without, the faces bulge.
+TEST(MagnifyByScale, KeepsPlanarFacesPlanar) {
+  ScaleFieldParams keep, none;
+  keep.keep_planes = true;
+  EXPECT_LT(largest_spread(plate_face_ranges(keep)), 1e-9);
+  EXPECT_GT(largest_spread(plate_face_ranges(none)), 1e-2) << "the test would pass without the constraint";
+}
+
+// Nothing is held, so both start from the uniform scaling by the mean factor; with keep_planes
+// the faces then stay in those planes, with float_planes each face stays one plane but moves
+// along its normal (the outer face x = 5 comes back towards 5, the far part keeping factor 1).
 TEST(MagnifyByScale, FloatingPlanesStayPlanarButMove) {
-  // the plate's quarter, factor 2 at the hole falling to 1 at r = 2.5.  Nothing is held, so both
-  // runs start from the uniform scaling by the mean factor; with keep_planes the faces then stay
-  // in those planes, with float_planes each axis-aligned face stays one plane but moves along its
-  // normal (the outer face x = 5 comes back towards 5, the far part of the plate keeping factor 1)
-  const double t_half = 0.5;
-  const TriMesh s = plate_with_hole_quarter(5, 1, t_half, 0.25);
-  TetMesh tets;
-  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
-  Eigen::VectorXd f(tets.T.rows());
-  for (Eigen::Index k = 0; k < tets.T.rows(); ++k) {
-    const Eigen::Vector3d c = tet_centroid(tets, k);
-    f[k] = 1 + std::clamp(1 - (std::hypot(c.x(), c.y()) - 1) / 1.5, 0.0, 1.0);
-  }
-  // per face (top, bottom, x = 0, y = 0, x = 5): the range of its coordinate after the deformation
-  auto faces = [&](bool floating) {
-    ScaleFieldParams p;
-    p.keep_planes = !floating;
-    p.float_planes = floating;
-    VolumeMagnification vm;
-    const Status st = magnify_by_scale(tets, s.F, s.V.rows(), f, p, vm);
-    EXPECT_TRUE(st.ok()) << st.message();
-    EXPECT_EQ(vm.inverted_tets, 0);
-    std::array<std::pair<double, double>, 5> range;
-    range.fill({1e300, -1e300});
-    auto add = [&](int k, double x) { range[k] = {std::min(range[k].first, x), std::max(range[k].second, x)}; };
-    for (Eigen::Index v = 0; v < s.V.rows(); ++v) {
-      const Eigen::Vector3d x0 = s.V.row(v).transpose(), x1 = vm.deformed.V.row(v).transpose();
-      if (std::abs(x0.z() - t_half) < 1e-12) add(0, x1.z());
-      if (std::abs(x0.z()) < 1e-12) add(1, x1.z());
-      if (std::abs(x0.x()) < 1e-12) add(2, x1.x());
-      if (std::abs(x0.y()) < 1e-12) add(3, x1.y());
-      if (std::abs(x0.x() - 5) < 1e-12) add(4, x1.x());
-    }
-    return range;
-  };
-  const auto fl = faces(true), kp = faces(false);
-  for (int k = 0; k < 5; ++k) {
-    EXPECT_LT(fl[k].second - fl[k].first, 1e-9) << "face " << k << " stays one plane";
-    EXPECT_LT(kp[k].second - kp[k].first, 1e-9) << "face " << k << " stays one plane";
-  }
+  ScaleFieldParams keep, floating;
+  keep.keep_planes = true;
+  floating.float_planes = true;
+  const auto fl = plate_face_ranges(floating), kp = plate_face_ranges(keep);
+  EXPECT_LT(largest_spread(fl), 1e-9) << "every face stays one plane";
+  EXPECT_LT(largest_spread(kp), 1e-9);
   EXPECT_LT(fl[4].first, kp[4].first - 0.1) << "the outer face floats back: " << fl[4].first << " against " << kp[4].first;
   EXPECT_GT(fl[4].first, 5.0);
 }
