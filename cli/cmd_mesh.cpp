@@ -75,7 +75,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds with the surface vertices sliding on the surface", "3")
-      .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; 3 helps bunny00's paws and fandisk, breaks elephant (see bench/README.md) (0: off)", "0")
+      .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; 3 lowers the Hausdorff distance of bunny00 and fandisk but the bunny's min scaled Jacobian with it, and elephant then keeps inverted hexes (see bench/README.md) (0: off)", "0")
       .option("fit-weight", "W", "pull of the surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md)", "0")
       .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
   declare_magnify_options(args);
@@ -92,6 +92,10 @@ int cmd_mesh(int argc, char** argv) {
   gp.principal_axes = args.str("grid-axes") == "principal";
   gp.pillow_patches = args.has("pillow");
   if (args.str("extractor") != "grid") throw UsageError("--extractor: only 'grid' is available");
+  ThinRoiParams tp;
+  tp.target_hexes = gp.target_hexes;
+  tp.elements_across = args.number("thin", 0.0, 100.0);
+  tp.max_scale = opts.segment.max_scale;
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string ext = file_extension(output);
   if (ext != ".vtu" && ext != ".vtk" && ext != ".mesh" && ext != ".msh")
@@ -112,10 +116,6 @@ int cmd_mesh(int argc, char** argv) {
     std::cerr << "hexmag mesh: " << s.message() << "\n";
     return 1;
   }
-  ThinRoiParams tp;
-  tp.target_hexes = gp.target_hexes;
-  tp.elements_across = args.number("thin", 0.0, 100.0);
-  tp.max_scale = opts.segment.max_scale;
   int thin_rois = 0;
   if (tp.elements_across > 0 && args.str("roi") == "auto" && args.all("scale").empty()) {
     const double t0 = now_seconds();

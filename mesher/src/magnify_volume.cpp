@@ -221,8 +221,10 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
         ++held;
       }
   }
-  // With nothing held, start from the mean factor (a uniform scaling about the centroid, which
-  // keeps every tet valid and the planes planar); otherwise from the original positions.
+  // With nothing held and fixed planes, start from the mean factor (a uniform scaling about the
+  // centroid, which keeps every tet valid and the planes planar); otherwise, and always with
+  // floating planes (they find their own places), from the original positions.  On the plate's
+  // loop the scaled start reached the finest uniform error one iteration later.
   if (held == 0 && !p.float_planes) {
     const Eigen::VectorXd vol = tet_volumes(original);
     const Eigen::RowVector3d c = original.V.colwise().mean();
