@@ -456,7 +456,8 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
       for (int j = 0; j < g.n[1]; ++j)
         for (int i = 0; i < g.n[0]; ++i) {
           const long long c0 = g.cell(i, j, k);
-          if (cell_depth(i, j, k) < 0 || cell_depth(i, j, k) > 1.74f) continue;
+          const float depth = cell_depth(i, j, k);
+          if (depth < 0 || depth > 1.74f) continue;
           for (const auto& [a, b] : segs) {
             const Eigen::Vector3d xa = g.point(i + kCorner[a][0], j + kCorner[a][1], k + kCorner[a][2]);
             const Eigen::Vector3d d = g.point(i + kCorner[b][0], j + kCorner[b][1], k + kCorner[b][2]) - xa;

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -17,17 +18,32 @@ std::vector<int> surface_patches(const TriMesh& s, double crease_deg, int& count
       s.F, [](int) { return true; }, [&](int f, int g) { return n[g].dot(n[f]) >= cos_max; }, &count);
 }
 
-PatchSurface::PatchSurface(const TriMesh& surface, const std::vector<int>& face_patch, int count)
-    : surface_(surface), faces_(std::max(count, 0)), vertex_patches_(surface.V.rows()) {
-  for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
-    const int P = face_patch[f];
-    if (P < 0 || P >= count) continue;
-    faces_[P].push_back(static_cast<int>(f));
+namespace {
+
+// The labels of each vertex's triangles, in the order met, each once; label(f) < 0: none.
+std::vector<std::vector<int>> vertex_face_labels(const TriMesh& s, const std::function<int(Eigen::Index)>& label) {
+  std::vector<std::vector<int>> vl(s.V.rows());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const int p = label(f);
+    if (p < 0) continue;
     for (int k = 0; k < 3; ++k) {
-      auto& l = vertex_patches_[surface.F(f, k)];
-      if (std::find(l.begin(), l.end(), P) == l.end()) l.push_back(P);
+      auto& l = vl[s.F(f, k)];
+      if (std::find(l.begin(), l.end(), p) == l.end()) l.push_back(p);
     }
   }
+  return vl;
+}
+
+}  // namespace
+
+PatchSurface::PatchSurface(const TriMesh& surface, const std::vector<int>& face_patch, int count)
+    : surface_(surface),
+      faces_(std::max(count, 0)),
+      vertex_patches_(vertex_face_labels(surface, [&](Eigen::Index f) {
+        return face_patch[f] < count ? face_patch[f] : -1;
+      })) {
+  for (Eigen::Index f = 0; f < surface.F.rows(); ++f)
+    if (face_patch[f] >= 0 && face_patch[f] < count) faces_[face_patch[f]].push_back(static_cast<int>(f));
   for (int P = 0; P < count; ++P) {
     if (faces_[P].empty()) {
       trees_.push_back(nullptr);
@@ -218,16 +234,7 @@ namespace {
 
 // The planar patches at each surface vertex.
 std::vector<std::vector<int>> vertex_planar_patches(const TriMesh& s, const PlanarPatches& patches) {
-  std::vector<std::vector<int>> vp(s.V.rows());
-  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
-    const int p = patches.face_patch[f];
-    if (p < 0) continue;
-    for (int k = 0; k < 3; ++k) {
-      auto& l = vp[s.F(f, k)];
-      if (std::find(l.begin(), l.end(), p) == l.end()) l.push_back(p);
-    }
-  }
-  return vp;
+  return vertex_face_labels(s, [&](Eigen::Index f) { return patches.face_patch[f]; });
 }
 
 }  // namespace

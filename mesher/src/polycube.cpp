@@ -15,11 +15,6 @@ namespace hexmag {
 
 namespace {
 
-double face_area(const TriMesh& s, Eigen::Index f) {
-  const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
-  return 0.5 * (b - a).cross(c - a).norm();
-}
-
 // The interior edges of a closed surface as face pairs, with their lengths.
 struct FaceGraph {
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
@@ -93,8 +88,8 @@ void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& 
   lab.chart_area.assign(nc, 0);
   double total = 0;
   for (Eigen::Index f = 0; f < nf; ++f) {
-    total += face_area(s, f);
-    lab.chart_area[chart[f]] += face_area(s, f);
+    total += triangle_area(s.V, s.F, f);
+    lab.chart_area[chart[f]] += triangle_area(s.V, s.F, f);
     if (lab.chart_label[chart[f]] < 0) lab.chart_label[chart[f]] = lab.label[f];
   }
   // opposite neighbours
@@ -155,7 +150,7 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
   double mean_area = 0;
   for (Eigen::Index f = 0; f < nf; ++f) {
     n[f] = triangle_normal(s.V, s.F, f);
-    area[f] = face_area(s, f);
+    area[f] = triangle_area(s.V, s.F, f);
     mean_area += area[f] / static_cast<double>(nf);
   }
   // 1. graph cut: misfit 1 - n.d per mean triangle area, boundaries per mean edge length

@@ -382,7 +382,7 @@ Status segments_from_labels(Segmentation& seg) {
   for (int f = 0; f < nf; ++f) {
     Segment& sg = seg.segments[seg.face_segment[f]];
     sg.faces += 1;
-    sg.area += 0.5 * (m.V.row(m.F(f, 1)) - m.V.row(m.F(f, 0))).cross(m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).norm();
+    sg.area += triangle_area(m.V, m.F, f);
     sg.feature_size += seg.face_medial[f];
     medial_total += seg.face_medial[f];
   }
@@ -411,10 +411,7 @@ FaceClusters refinement_clusters(const TriMesh& m, const Eigen::VectorXd& factor
   FaceClusters out;
   const int nf = static_cast<int>(m.F.rows());
   Eigen::VectorXd area(nf);
-  for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
-    area[f] = 0.5 * (b - a).cross(c - a).norm();
-  }
+  for (int f = 0; f < nf; ++f) area[f] = triangle_area(m.V, m.F, f);
   out.surface_area = area.sum();
   int count = 0;
   out.cluster = face_components(

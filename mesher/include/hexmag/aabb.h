@@ -21,6 +21,9 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
 /// surface).
 Eigen::Vector3d triangle_normal(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, Eigen::Index f);
 
+/// Area of triangle f of (V, F).
+double triangle_area(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, Eigen::Index f);
+
 /// The triangles around each edge of a triangle set: (smaller vertex, larger vertex) -> faces.
 std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::MatrixX3i& F);
 
