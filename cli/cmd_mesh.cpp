@@ -70,7 +70,9 @@ int cmd_mesh(int argc, char** argv) {
   args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
       .option("output", "FILE", "hex mesh (.vtu with scaled Jacobian and ROI per cell, .vtk, .mesh, .msh)", "mesh.vtu")
       .option("target-hex", "N", "number of hexes aimed at", "10000")
-      .option("extractor", "NAME", "uniform hex mesher of the magnified volume (grid)", "grid")
+      .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
+      .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
+      .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none)", "0.3")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
@@ -91,7 +93,10 @@ int cmd_mesh(int argc, char** argv) {
     throw UsageError("--grid-axes: 'principal' or 'xyz' expected, not '" + args.str("grid-axes") + "'");
   gp.principal_axes = args.str("grid-axes") == "principal";
   gp.pillow_patches = args.has("pillow");
-  if (args.str("extractor") != "grid") throw UsageError("--extractor: only 'grid' is available");
+  const std::string extractor = args.str("extractor");
+  if (extractor != "grid" && extractor != "polycube")
+    throw UsageError("--extractor: 'grid' or 'polycube' expected, not '" + extractor + "'");
+  if (args.has("polycube") && extractor != "polycube") throw UsageError("--polycube needs --extractor polycube");
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);
@@ -145,6 +150,9 @@ int cmd_mesh(int argc, char** argv) {
   pp.volume = opts.volume;
   pp.grid = gp;
   pp.optimize = op;
+  pp.extractor = extractor;
+  pp.polycube.principal_axes = gp.principal_axes;
+  pp.polycube.padding = args.number("polycube-padding", 0.0, 0.49);
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
@@ -154,6 +162,11 @@ int cmd_mesh(int argc, char** argv) {
   const Status& opt = res.optimized;
   const TriMesh& deformed_surface = res.deformed_surface;
   if (!(s = write_hex_mesh(stem + ".magnified.vtu", gm.mesh))) return fail(s);
+  if (args.has("polycube") && res.polycube.map.polycube.V.rows() > 0) {
+    const TriMesh cube{res.polycube.map.polycube.V.topRows(vm.surface_vertices), deformed_surface.F};
+    const Eigen::MatrixX3i colours = polycube_label_colours(res.polycube.labeling);
+    if (!(s = write_surface(args.str("polycube"), cube, &colours))) return fail(s);
+  }
   // 7. measure
   progress("measuring");
   StageStats q_stats("quality");
@@ -210,7 +223,9 @@ int cmd_mesh(int argc, char** argv) {
     dj.push_back({{"density", dens.in_box[b]}, {"ratio_to_far", dens.far > 0 ? dens.in_box[b] / dens.far : 0.0}});
   nlohmann::json j{{"input", input},
                    {"output", output},
-                   {"extractor", args.str("extractor")},
+                   {"extractor", res.extractor},
+                   {"extractor_asked", extractor},
+                   {"polycube_failure", res.polycube_failure},
                    {"segments", seg.segments.size()},
                    {"quality", to_json(q)},
                    {"rois", rois_json(vm)},

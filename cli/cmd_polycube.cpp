@@ -57,10 +57,7 @@ int cmd_polycube(int argc, char** argv) {
               lab.chart_label.size(), per_label[0], per_label[1], per_label[2], per_label[3], per_label[4], per_label[5],
               lab.corners.size(), lab.repairs, lab.valid() ? "a valid polycube labelling" : lab.problems().c_str());
   std::printf("%s", format_stage_table(stages).c_str());
-  static const int kColour[6][3] = {{220, 50, 50}, {120, 20, 20}, {50, 200, 50}, {20, 100, 20}, {60, 90, 230}, {20, 30, 120}};
-  Eigen::MatrixX3i colours(seg.surface.F.rows(), 3);
-  for (Eigen::Index f = 0; f < colours.rows(); ++f)
-    for (int k = 0; k < 3; ++k) colours(f, k) = kColour[lab.label[f]][k];
+  const Eigen::MatrixX3i colours = polycube_label_colours(lab);
   if (args.has("output"))
     if (const Status s = write_surface(args.str("output"), seg.surface, &colours); !s) return fail(s);
   if (!ls) return fail(Status::error(input + ": " + ls.message()));
@@ -73,7 +70,7 @@ int cmd_polycube(int argc, char** argv) {
     PolycubeMap pm;
     const Status ds = deform_to_polycube(tets, seg.surface.F, lab, PolycubeDeformParams{}, pm, &def_stats);
     stages.push_back(def_stats);
-    if (pm.polycube.V.rows() != tets.V.rows()) return fail(Status::error(input + ": " + ds.message()));  // no map at all
+    if (pm.polycube.V.rows() == 0) return fail(Status::error(input + ": " + ds.message()));  // no map at all
     std::printf("%s: polycube of %zu planes, %lld inverted tets, normals within %.1f degrees of their labels before the snap\n",
                 input.c_str(), lab.chart_label.size(), pm.inverted_tets, pm.misfit_deg);
     std::printf("%s", format_stage_table({def_stats}).c_str());

@@ -35,7 +35,7 @@ add_library(hexmag_mesher STATIC
   src/untangle.cpp
   src/map_back.cpp
   src/extract_grid.cpp
-  src/optimize.cpp src/pipeline.cpp src/features.cpp src/polycube.cpp src/polycube_deform.cpp)
+  src/optimize.cpp src/pipeline.cpp src/features.cpp src/polycube.cpp src/polycube_deform.cpp src/extract_polycube.cpp)
 target_include_directories(hexmag_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hexmag_mesher PUBLIC hexmag_types PRIVATE hexmag_adapters TBB::tbb)
 # Boost's graph-cut code trips GCC 12's -Wmaybe-uninitialized inside Boost itself.

@@ -38,28 +38,6 @@ struct Grid {
 // VTK corner c of cell (i, j, k) as lattice offsets.
 constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
 
-// Is the set of present cells around a lattice vertex (2x2x2 block, bit b = cell (b&1, b>>1&1,
-// b>>2&1)) a manifold configuration: present and absent cells each face-connected (or empty)?
-bool manifold_vertex_block(int mask) {
-  auto connected = [](int set) {
-    if (set == 0) return true;
-    int seen = set & -set, grow = seen;
-    while (grow) {
-      int next = 0;
-      for (int b = 0; b < 8; ++b)
-        if (grow >> b & 1)
-          for (int axis = 0; axis < 3; ++axis) {
-            const int nb = b ^ (1 << axis);
-            if ((set >> nb & 1) && !(seen >> nb & 1)) next |= 1 << nb;
-          }
-      seen |= next;
-      grow = next;
-    }
-    return seen == set;
-  };
-  return connected(mask) && connected(~mask & 0xff);
-}
-
 HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::array<int, 8>>& hexes) {
   HexMesh m;
   m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
@@ -366,6 +344,26 @@ void pillow_padding(const TriMesh& surface, const TriangleTree& tree, const std:
 
 static Status extract_once(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
                            StageStats* stats);
+
+bool manifold_vertex_block(int mask) {
+  auto connected = [](int set) {
+    if (set == 0) return true;
+    int seen = set & -set, grow = seen;
+    while (grow) {
+      int next = 0;
+      for (int b = 0; b < 8; ++b)
+        if (grow >> b & 1)
+          for (int axis = 0; axis < 3; ++axis) {
+            const int nb = b ^ (1 << axis);
+            if ((set >> nb & 1) && !(seen >> nb & 1)) next |= 1 << nb;
+          }
+      seen |= next;
+      grow = next;
+    }
+    return seen == set;
+  };
+  return connected(mask) && connected(~mask & 0xff);
+}
 
 Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
                     StageStats* stats) {

@@ -86,10 +86,21 @@ Status map_back(const TetMesh& deformed, const TetMesh& original, const Eigen::M
     const Eigen::Vector3d x = X.row(i).transpose();
     const bool inside = loc.locate(x, t, b);
     if (t < 0) return Status::error("map back: point " + std::to_string(i) + " could not be located");
+    const Eigen::Vector4d clamped = b;
+    if (!inside) {
+      // a point a hair outside follows the nearest tet's affine map (extended beyond the tet),
+      // so that where the map is the identity it stays put instead of being pulled onto the
+      // boundary (which folded 15 hexes of pipe.off's polycube mesh, unmagnified)
+      Eigen::Matrix3d E;
+      const Eigen::Vector3d o = deformed.V.row(deformed.T(t, 0)).transpose();
+      for (int k = 0; k < 3; ++k) E.col(k) = deformed.V.row(deformed.T(t, k + 1)).transpose() - o;
+      const Eigen::Vector3d l = E.fullPivLu().solve(x - o);
+      if (l.allFinite()) b << 1 - l.sum(), l[0], l[1], l[2];
+    }
     Eigen::Vector3d y = Eigen::Vector3d::Zero(), z = Eigen::Vector3d::Zero();
     for (int k = 0; k < 4; ++k) {
       y += b[k] * original.V.row(original.T(t, k)).transpose();
-      z += b[k] * deformed.V.row(deformed.T(t, k)).transpose();
+      z += clamped[k] * deformed.V.row(deformed.T(t, k)).transpose();
     }
     Y.row(i) = y.transpose();
     if (!inside) {

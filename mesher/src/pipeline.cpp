@@ -28,28 +28,24 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
   // folded hexes).
   out.deformed_surface = TriMesh{out.vm.deformed.V.topRows(out.vm.surface_vertices), surface.F};
   if (p.core_offsets.empty()) return Status::error("pipeline: no core offset to try");
-  for (size_t a = 0; a < p.core_offsets.size(); ++a) {
-    GridParams gp = p.grid;
-    gp.core_offset = p.core_offsets[a];
-    say("extracting the hex mesh");
-    StageStats ex("extract grid");
-    if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) return s;
-    ex.add("core_offset", gp.core_offset);
-    st.push_back(ex);
+  // Optimize the uniform mesh in the magnified space, map it back and optimize it there.
+  // @return false when a hex stayed inverted in the magnified space and `may_give_up` let the
+  // caller try another mesh at once (nothing is mapped back then)
+  auto finish = [&](const char* what, bool may_give_up, const OptimizeParams& op) {
     say("optimizing in the magnified space");
     StageStats o1("optimize magnified");
     OptimizeReport r1;
-    OptimizeParams op1 = p.optimize;
-    if (a + 1 < p.core_offsets.size()) op1.give_up_fraction = 0.5;  // the next offset is there
+    OptimizeParams op1 = op;
+    if (may_give_up) op1.give_up_fraction = 0.5;  // the next attempt is there
     (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op1, out.grid.mesh, &r1, &o1);
     // Inverted hexes the magnified-space optimizer leaves have not been untangled in the original
-    // space either (elephant at core offset 0.1: 204 left after 77 s of both), so a thicker
-    // padding is tried at once.
-    if (r1.inverted_after > 0 && a + 1 < p.core_offsets.size()) {
-      o1.warn(std::to_string(r1.inverted_after) + " hexes stay inverted in the magnified space with core offset " +
-              std::to_string(gp.core_offset) + ": trying a thicker padding");
+    // space either (elephant at core offset 0.1: 204 left after 77 s of both), so the next
+    // attempt is made at once.
+    if (r1.inverted_after > 0 && may_give_up) {
+      o1.warn(std::to_string(r1.inverted_after) + " hexes stay inverted in the magnified space with " + what);
       st.push_back(o1);
-      continue;
+      out.optimized = Status::error(std::to_string(r1.inverted_after) + " hexes stay inverted in the magnified space");
+      return false;
     }
     st.push_back(o1);
     say("mapping back");
@@ -57,7 +53,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     const auto t0 = std::chrono::steady_clock::now();
     out.mesh = out.grid.mesh;
     MapBackReport mbr;
-    if (!(s = map_back(out.vm.deformed, out.vm.original, out.grid.mesh.V, out.mesh.V, &mbr))) return s;
+    if (!(s = map_back(out.vm.deformed, out.vm.original, out.grid.mesh.V, out.mesh.V, &mbr))) return true;
     mb.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     mb.add("points", static_cast<double>(mbr.points));
     mb.add("outside", static_cast<double>(mbr.outside));
@@ -67,11 +63,53 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     st.push_back(mb);
     say("optimizing");
     StageStats o2("optimize");
-    out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, out.grid.labels, p.optimize, out.mesh, nullptr, &o2);
-    out.core_offset = gp.core_offset;
-    if (!out.optimized && a + 1 < p.core_offsets.size())
-      o2.warn(out.optimized.message() + " with core offset " + std::to_string(gp.core_offset) + ": trying a thicker padding");
+    out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op, out.mesh, nullptr, &o2);
+    if (!out.optimized && may_give_up) o2.warn(out.optimized.message() + " with " + what);
     st.push_back(o2);
+    return true;
+  };
+  if (p.extractor != "grid" && p.extractor != "polycube")
+    return Status::error("pipeline: unknown extractor '" + p.extractor + "' (grid or polycube)");
+  if (p.extractor == "polycube") {
+    say("extracting the hex mesh through the polycube");
+    StageStats ex("extract polycube");
+    PolycubeParams pp = p.polycube;
+    pp.target_hexes = p.grid.target_hexes;
+    const Status ps = extract_polycube(out.vm.deformed, out.deformed_surface, pp, out.polycube, &ex);
+    if (ps) {
+      out.grid = out.polycube.hex;
+      st.push_back(ex);
+      // Its boundary vertices come from the surface through the map and stay there: the
+      // sliding rounds folded its padding (pipe.off: 1,219 padding hexes flipped by the second
+      // round's projection onto the curved wall), so only the interior is optimized.
+      OptimizeParams held = p.optimize;
+      held.slide_rounds = 0;
+      if (finish("the polycube", true, held) && s && out.optimized) {
+        out.extractor = "polycube";
+        return {};
+      }
+      if (!s) return s;
+      out.polycube_failure = out.optimized.message();
+    } else {
+      out.polycube_failure = ps.message();
+      st.push_back(ex);
+    }
+    st.back().warn("the polycube extractor failed (" + out.polycube_failure + "): the grid extractor runs instead");
+  }
+  out.extractor = "grid";
+  for (size_t a = 0; a < p.core_offsets.size(); ++a) {
+    GridParams gp = p.grid;
+    gp.core_offset = p.core_offsets[a];
+    say("extracting the hex mesh");
+    StageStats ex("extract grid");
+    if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) return s;
+    ex.add("core_offset", gp.core_offset);
+    st.push_back(ex);
+    out.core_offset = gp.core_offset;
+    const bool last = a + 1 == p.core_offsets.size();
+    const std::string what = "core offset " + std::to_string(gp.core_offset) + ": trying a thicker padding";
+    if (!finish(what.c_str(), !last, p.optimize)) continue;
+    if (!s) return s;
     if (out.optimized) break;
   }
   return {};

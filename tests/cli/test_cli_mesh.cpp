@@ -87,7 +87,9 @@ TEST(CliMesh, PillowingKeepsAnObliqueCrease) {
 }
 
 TEST(CliMesh, BadOptionsAreUsageErrors) {
-  EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --extractor octree").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --polycube cube.ply").code, 2) << "--polycube needs --extractor polycube";
+  EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-padding 0.6").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --target-hex 5").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " -o x.stl").code, 2);
   const CliRun c = run("mesh " + test::tmp_path("missing.off"));

@@ -2,10 +2,15 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
 
 #include "hexmag/aabb.h"
+#include "hexmag/extract_polycube.h"
+#include "hexmag/hex_topology.h"
+#include "hexmag/quality.h"
+#include "hexmag/segment.h"
 #include "hexmag/polycube.h"
 #include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
@@ -134,4 +139,112 @@ TEST(PolycubeDeform, SphereWithCylinderInARotatedFrame) {
   PolycubeLabeling lab;
   const PolycubeMap pm = deform(s, volume_principal_axes(s), lab);
   EXPECT_EQ(pm.chart_offset.size(), lab.chart_label.size());
+}
+
+TEST(PolycubeDeform, RemeshedSphereWithCylinderHasNoInvertedTet) {
+  // The working resolution the mesher uses: Gregson-style rotation rounds folded 7,336 tets of
+  // this one; the flattening keeps every tet positive (an edge under a curved chart is split).
+  const TriMesh raw = sphere_with_cylinder(1, 0.3, 1, 64);
+  SegmentParams sp;
+  sp.target_faces = 4000;
+  Segmentation seg;
+  ASSERT_TRUE(segment_surface(raw, sp, seg).ok());
+  PolycubeLabeling lab;
+  const PolycubeMap pm = deform(seg.surface, volume_principal_axes(seg.surface), lab);
+  EXPECT_EQ(pm.chart_offset.size(), lab.chart_label.size());
+  EXPECT_LT(pm.misfit_deg, 10.0) << "the flattening rounds leave every chart within a few degrees of its plane";
+}
+
+namespace {
+
+// The polycube hex mesh of a closed surface at about n hexes.
+PolycubeExtraction polycube_mesh(const TriMesh& s, long long n, double padding) {
+  TetMesh tets;
+  EXPECT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  PolycubeParams p;
+  p.target_hexes = n;
+  p.padding = padding;
+  PolycubeExtraction out;
+  StageStats st("extract polycube");
+  const Status status = extract_polycube(tets, s, p, out, &st);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return out;
+}
+
+}  // namespace
+
+TEST(ExtractPolycube, SphereIsAPaddedCubeOfLatticeHexes) {
+  const TriMesh s = uv_sphere(1.0, 32);
+  const PolycubeExtraction pc = polycube_mesh(s, 3000, 0.3);
+  const HexMesh& m = pc.hex.mesh;
+  ASSERT_GT(m.H.rows(), 0);
+  EXPECT_NEAR(static_cast<double>(m.H.rows()), 3000.0, 0.2 * 3000);
+  EXPECT_EQ(pc.lattice_hexes + pc.padding_hexes, m.H.rows());
+  // the planes were moved to multiples of h
+  for (const double o : pc.map.plane_offset) EXPECT_NEAR(o / pc.h, std::round(o / pc.h), 1e-9);
+  // a box of n0 x n1 x n2 lattice cells with one padding hex on each boundary quad
+  std::array<long long, 3> n{};
+  for (int k = 0; k < 3; ++k) {
+    double lo = 1e300, hi = -1e300;
+    for (size_t c = 0; c < pc.labeling.chart_label.size(); ++c)
+      if (pc.labeling.chart_label[c] / 2 == k) {
+        lo = std::min(lo, pc.map.chart_offset[c]);
+        hi = std::max(hi, pc.map.chart_offset[c]);
+      }
+    n[k] = std::llround((hi - lo) / pc.h);
+  }
+  EXPECT_EQ(pc.lattice_hexes, n[0] * n[1] * n[2]);
+  EXPECT_EQ(pc.padding_hexes, 2 * (n[0] * n[1] + n[1] * n[2] + n[0] * n[2]));
+  // valid, with every surface vertex on the sphere, and the simple structure of a padded cube:
+  // 7 base-complex components (the core and the padding of each face: pillowing puts no hex
+  // on an edge or a corner)
+  QualityReport q;
+  ASSERT_TRUE(quality_report(m, &s, QualityParams{}, q).ok());
+  EXPECT_EQ(q.inverted_count, 0);
+  // the worst hexes are the padding's at the cube's corners, where three boundary quads meet
+  // at 120 degrees on the sphere (measured 0.195; 0.004 before the interior was smoothed)
+  EXPECT_GT(q.min_scaled_jacobian, 0.15);
+  EXPECT_GT(q.avg_scaled_jacobian, 0.85);
+  EXPECT_EQ(q.base_complex_components, 7);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if (pc.hex.on_surface[v]) {
+      EXPECT_NEAR(m.V.row(v).norm(), 1.0, 0.01) << "vertex " << v;
+    }
+}
+
+TEST(ExtractPolycube, WithoutPaddingTheLatticeBoundaryIsTheSurface) {
+  const TriMesh s = uv_sphere(1.0, 32);
+  const PolycubeExtraction pc = polycube_mesh(s, 2000, 0.0);
+  EXPECT_EQ(pc.padding_hexes, 0);
+  EXPECT_EQ(pc.hex.mesh.H.rows(), pc.lattice_hexes);
+  const HexTopology t = hex_topology(pc.hex.mesh);
+  for (Eigen::Index v = 0; v < pc.hex.mesh.V.rows(); ++v) EXPECT_EQ(pc.hex.on_surface[v] != 0, t.vertex_on_boundary[v] != 0);
+}
+
+TEST(ExtractPolycube, ATwoPlaneSlabNeverCollapses) {
+  // a flat box 20 h long and 0.3 h thick: its two opposite planes stay a lattice step apart
+  const TriMesh s = test::box_surface(2.0, 2.0, 0.03);
+  TetMesh tets;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  PolycubeParams p;
+  p.h = 0.1;
+  p.padding = 0;
+  p.principal_axes = false;
+  p.label.compactness = 0;  // the thin sides keep their labels
+  PolycubeExtraction out;
+  const Status st = extract_polycube(tets, s, p, out);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(out.lattice_hexes, 20 * 20 * 1);
+}
+
+TEST(ExtractPolycube, BadInputIsAnError) {
+  const TriMesh s = uv_sphere(1.0, 16);
+  TetMesh tets;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  PolycubeParams p;
+  p.padding = 0.7;
+  PolycubeExtraction out;
+  const Status st = extract_polycube(tets, s, p, out);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("padding"), std::string::npos) << st.message();
 }

@@ -48,6 +48,10 @@ struct GridHexMesh {
   long long cut_cells = 0;       ///< cells with every corner deep enough kept out of the core because the surface crosses them
 };
 
+/// Is the set of present cells around a lattice vertex (2x2x2 block, bit b = cell (b&1, b>>1&1,
+/// b>>2&1)) a manifold configuration: present and absent cells each face-connected (or empty)?
+bool manifold_vertex_block(int mask);
+
 /// Hex mesh of the volume of `tets`, whose boundary is `surface` (vertices and triangles).
 /// @param[in] tets     #TV x 3, #T x 4 (the deformed volume)
 /// @param[in] surface  its boundary triangles, outward

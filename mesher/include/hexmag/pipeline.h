@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hexmag/extract_grid.h"
+#include "hexmag/extract_polycube.h"
 #include "hexmag/magnify.h"
 #include "hexmag/optimize.h"
 #include "hexmag/segment.h"
@@ -25,6 +26,11 @@ struct PipelineParams {
   /// (Hausdorff 7.7 per mille at 11,696 hexes, against 42 at 0.35) but left hexes inverted where
   /// parts are thin; the thicker paddings rescue those.
   std::vector<double> core_offsets = {0.1, 0.35, 0.6};
+  /// The uniform mesher of the magnified volume: "grid", or "polycube" (extract_polycube.h; its
+  /// target_hexes is grid.target_hexes).  When the polycube fails at any step or its mesh keeps
+  /// an inverted hex, the grid extractor runs instead and the stage says why.
+  std::string extractor = "grid";
+  PolycubeParams polycube;
 };
 
 struct PipelineResult {
@@ -32,7 +38,11 @@ struct PipelineResult {
   TriMesh deformed_surface;  ///< the magnified working surface
   GridHexMesh grid;          ///< the uniform mesh of the magnified volume (optimized there)
   HexMesh mesh;              ///< the adaptive mesh in the original space
-  double core_offset = 0;    ///< the one that was kept
+  double core_offset = 0;    ///< the one that was kept (grid extractor)
+  std::string extractor;     ///< the extractor whose mesh this is: "grid" or "polycube"
+  /// Why the polycube extractor was not kept, when it was asked for ("" otherwise).
+  std::string polycube_failure;
+  PolycubeExtraction polycube;  ///< its labelling and polycube, when it was asked for
   /// ok, or the optimizer's error: some hex stayed inverted with every core offset (the mesh of
   /// the last attempt is kept for inspection; it is not a valid result)
   Status optimized;

@@ -53,6 +53,10 @@ struct PolycubeLabeling {
   std::string problems() const;
 };
 
+/// One RGB colour per triangle by its label (+X red, -X dark red, +Y green, -Y dark green, +Z
+/// blue, -Z dark blue), for writing a labelling or a polycube to look at.
+Eigen::MatrixX3i polycube_label_colours(const PolycubeLabeling& lab);
+
 /// The principal axes of the volume a closed, outward surface encloses (its second moments, by
 /// the divergence theorem), largest spread first, as the columns of a rotation.
 Eigen::Matrix3d volume_principal_axes(const TriMesh& surface);
@@ -66,22 +70,36 @@ void polycube_charts(const TriMesh& surface, double min_chart_area, PolycubeLabe
 Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, const PolycubeLabelParams& params,
                       PolycubeLabeling& out, StageStats* stats = nullptr);
 
-/// Deformation of a tet mesh into its polycube (issue 8, step 2; Gregson et al. 2011): rounds in
-/// which every boundary triangle's normal is turned to its label's direction, the rotations
-/// spread into the volume and the positions follow by a Poisson solve (each tet's deformation
-/// gradient as near its rotation as the mesh allows); then the exact step: every chart's vertices
-/// get one coordinate along its axis, tied so that they move as one, and the foldover-free energy
-/// against the original tets removes the inversions and distortion the snap caused.
+/// Deformation of a tet mesh into its polycube (issue 8, step 2): rounds in which every chart's
+/// vertices are pulled towards the plane through their mean coordinate along the chart's axis,
+/// by a pull that grows each round, against the foldover-free energy of the tets relative to
+/// their original shape (untangle.h; it starts untangled, and its barrier keeps it so); then the
+/// exact step: every plane's vertices get one coordinate, tied so that they move as one, and the
+/// same energy removes what the snap inverted.  (Gregson et al. 2011's rotation rounds with
+/// Poisson solves, tried first, folded thousands of tets where a chart lies far from its label:
+/// bunny00 9,694 inverted against 382, the remeshed sphere with cylinder 9,120 against 0.)
+/// Interior edges and triangles whose corners all lie on one plane are first split.
 struct PolycubeDeformParams {
-  int rounds = 20;     ///< rotation rounds
-  int smoothing = 30;  ///< Gauss-Seidel sweeps spreading the boundary tets' rotations inwards
-  double step = 1.0;   ///< fraction of the turn taken per round
-  UntangleOptions untangle = shape_options(0.5, 20, 300);
+  int rounds = 14;             ///< pulls of weight flatten_weight * growth^round
+  double flatten_weight = 1.0;  ///< per surface vertex, relative to the shape energy of the volume
+  double growth = 2.5;
+  UntangleOptions flatten = shape_options(0.5, 3, 100);  ///< each round's minimization
+  UntangleOptions untangle = shape_options(0.5, 20, 300);  ///< the exact step's
 };
 
 struct PolycubeMap {
+  /// The volume the map starts from: the tets given, with the flat ones split (their new
+  /// vertices appended); polycube has its connectivity.
+  TetMesh volume;
   TetMesh polycube;                  ///< the tets deformed into the polycube, in the frame's coordinates
+  long long split_tets = 0;          ///< interior edges and triangles split for lying on one plane
   std::vector<double> chart_offset;  ///< per chart: the coordinate of its plane along its axis
+  /// The planes: charts on one axis that share a vertex share a plane.  plane_of(v, k) is the
+  /// plane vertex v's coordinate k lies on (-1: none); a corner has all three.
+  Eigen::MatrixX3i plane_of;
+  std::vector<int> plane_axis;        ///< per plane: 0, 1, 2
+  std::vector<double> plane_offset;   ///< per plane: its coordinate along its axis
+  std::vector<int> chart_plane;       ///< per chart: its plane
   long long inverted_tets = 0;
   double plane_error = 0;            ///< largest distance of a chart's vertex from its plane
   double misfit_deg = 0;             ///< largest angle of a triangle to its label after the rounds

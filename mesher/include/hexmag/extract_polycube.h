@@ -1,0 +1,50 @@
+#pragma once
+/// @file extract_polycube.h
+/// Uniform hex mesh inside a tet volume through its polycube (issue 8; paper section 3.3, which
+/// used the l1-polycube of Huang et al. 2014): the boundary is labelled and the tets deformed
+/// into the polycube (polycube.h); the planes are moved to multiples of the element size h
+/// (quantization, distinct planes of one axis kept at least h apart so that no chart collapses)
+/// and the tets untangled with the planes held; the cells of the integer lattice inside the
+/// polycube form the mesh, and one padding layer is added by pushing the lattice's boundary
+/// vertices inwards (pillowing), so that no hex has two faces on the surface; every vertex is
+/// sent back through the polycube map to the volume.  Overlapping polycube parts (section 3.4)
+/// and planes that touch after quantization are detected and reported as errors.
+#include <string>
+
+#include "hexmag/extract_grid.h"
+#include "hexmag/polycube.h"
+#include "hexmag/status.h"
+#include "hexmag/types.h"
+#include "hexmag/untangle.h"
+
+namespace hexmag {
+
+struct PolycubeParams {
+  PolycubeLabelParams label;
+  PolycubeDeformParams deform;
+  double h = 0;                    ///< element size in the polycube (0: from target_hexes)
+  long long target_hexes = 10000;  ///< element count aimed at when h = 0, padding included
+  /// The boundary lattice vertices are pushed inwards by this many h along the sum of their
+  /// faces' inward normals, and the gap is filled by one layer of hexes; 0: no padding.
+  double padding = 0.3;
+  bool principal_axes = true;      ///< label in the volume's principal axes (false: x, y, z)
+  /// The interior's untangling and smoothing after the map, the boundary held.
+  UntangleOptions interior = shape_options(UntangleOptions{}.theta, 8, 100);
+};
+
+struct PolycubeExtraction {
+  GridHexMesh hex;           ///< the mesh in the volume's space, lattice hexes first, then the padding
+  PolycubeLabeling labeling; ///< of the surface's triangles
+  PolycubeMap map;           ///< the tets in the quantized polycube (frame coordinates)
+  double h = 0;              ///< the lattice spacing in the polycube
+  long long lattice_hexes = 0, padding_hexes = 0;
+};
+
+/// Hex mesh of the volume of `tets`, whose first surface.V.rows() vertices are the surface's.
+/// @return error naming the step that failed: the labelling (what is left invalid), the
+///         deformation (the charts around the inverted tets), the quantization, an overlap or
+///         a self-touching polycube; `out` then holds what was built up to that step
+Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& params,
+                        PolycubeExtraction& out, StageStats* stats = nullptr);
+
+}  // namespace hexmag

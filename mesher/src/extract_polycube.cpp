@@ -1,0 +1,312 @@
+#include "hexmag/extract_polycube.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <unordered_map>
+
+#include "hexmag/aabb.h"
+#include "hexmag/hex_topology.h"
+#include "hexmag/map_back.h"
+#include "hexmag/tetrahedralize.h"
+#include "hexmag/untangle.h"
+
+namespace hexmag {
+namespace {
+
+// The charts of the boundary triangles of the tets that are inverted in X, as "+X chart 3, ...".
+std::string charts_at_inverted(const TetMesh& tets, const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F,
+                               const PolycubeLabeling& lab) {
+  const Eigen::VectorXd vol = tet_volumes(TetMesh{X, tets.T});
+  const std::vector<int> tet_of = face_tets(tets, F);
+  std::set<int> charts;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    if (tet_of[f] >= 0 && !(vol[tet_of[f]] > 0)) charts.insert(lab.chart[f]);
+  static const char* kName[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+  std::string s;
+  int listed = 0;
+  for (const int c : charts) {
+    if (listed++ == 8) {
+      s += ", ...";
+      break;
+    }
+    s += (s.empty() ? "" : ", ") + std::string(kName[lab.chart_label[c]]) + " chart " + std::to_string(c);
+  }
+  return s.empty() ? "inside the volume, not at the surface" : "at " + s;
+}
+
+// The lattice spacing giving about n hexes: volume / h^3 lattice cells plus, with padding, one
+// padding hex per boundary quad (area / h^2).  f(h) falls with h: bisection on log h.
+double spacing_for(double volume, double area, long long n) {
+  const double target = static_cast<double>(std::max<long long>(n, 1));
+  double lo = std::cbrt(volume / target), hi = 2 * std::max(lo, std::sqrt(area / target));
+  for (int it = 0; it < 60; ++it) {
+    const double h = std::sqrt(lo * hi);
+    (volume / (h * h * h) + area / (h * h) > target ? lo : hi) = h;
+  }
+  return std::sqrt(lo * hi);
+}
+
+// Integer plane positions: each plane's offset / h rounded, distinct planes of one axis at
+// least one step apart in their order (an opposite pair never collapses, nor a chart between
+// two planes).  @return per plane its integer
+std::vector<long long> quantize_planes(const PolycubeMap& pm, double h) {
+  const size_t np = pm.plane_offset.size();
+  std::vector<long long> q(np, 0);
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<int> order;
+    for (size_t g = 0; g < np; ++g)
+      if (pm.plane_axis[g] == axis) order.push_back(static_cast<int>(g));
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return pm.plane_offset[a] < pm.plane_offset[b]; });
+    for (size_t i = 0; i < order.size(); ++i) {
+      q[order[i]] = std::llround(pm.plane_offset[order[i]] / h);
+      if (i > 0) q[order[i]] = std::max(q[order[i]], q[order[i - 1]] + 1);
+    }
+    // the forward pass only pushes upwards; centre the run on the offsets again
+    if (!order.empty()) {
+      double shift = 0;
+      for (const int g : order) shift += pm.plane_offset[g] / h - static_cast<double>(q[g]);
+      const long long s = std::llround(shift / static_cast<double>(order.size()));
+      for (const int g : order) q[g] += s;
+    }
+  }
+  return q;
+}
+
+}  // namespace
+
+Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& p, PolycubeExtraction& out,
+                        StageStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  out = PolycubeExtraction{};
+  auto finish = [&](Status s) {
+    if (stats) {
+      stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      stats->add("charts", static_cast<double>(out.labeling.chart_label.size()));
+      stats->add("planes", static_cast<double>(out.map.plane_offset.size()));
+      stats->add("h", out.h);
+      stats->add("lattice_hexes", static_cast<double>(out.lattice_hexes));
+      stats->add("padding_hexes", static_cast<double>(out.padding_hexes));
+    }
+    return s;
+  };
+  if (surface.V.rows() > tets.V.rows()) return finish(Status::error("polycube extractor: the surface is not the tets' boundary"));
+  if (!(p.padding >= 0 && p.padding < 0.5)) return finish(Status::error("polycube extractor: padding must lie in [0, 0.5)"));
+  // 1. labelling and deformation
+  const Eigen::Matrix3d frame = p.principal_axes ? volume_principal_axes(surface) : Eigen::Matrix3d::Identity();
+  Status s = label_polycube(surface, frame, p.label, out.labeling);
+  if (!s) return finish(Status::error("polycube extractor: " + s.message()));
+  s = deform_to_polycube(tets, surface.F, out.labeling, p.deform, out.map);
+  if (!s) {
+    if (out.map.polycube.V.rows() > 0)
+      return finish(Status::error("polycube extractor: " + s.message() + ", " +
+                                  charts_at_inverted(out.map.volume, out.map.polycube.V, surface.F, out.labeling)));
+    return finish(Status::error("polycube extractor: " + s.message()));
+  }
+  // 2. quantization: the planes to multiples of h, held there (a corner holds its three
+  // planes: every chart has four) while the tets are untangled against their original shape
+  const TetMesh reference{out.map.volume.V * frame, out.map.volume.T};
+  Eigen::MatrixX3d X = out.map.polycube.V;
+  const Eigen::VectorXd vol = tet_volumes(out.map.polycube);
+  double volume = vol.sum(), area = 0;
+  const TriMesh cube{X.topRows(surface.V.rows()), surface.F};
+  for (Eigen::Index f = 0; f < cube.F.rows(); ++f) area += triangle_area(cube.V, cube.F, f);
+  out.h = p.h > 0 ? p.h : spacing_for(volume, p.padding > 0 ? area : 0, p.target_hexes);
+  const double h = out.h;
+  const std::vector<long long> q = quantize_planes(out.map, h);
+  std::vector<char> locked(X.rows(), 0);
+  for (Eigen::Index v = 0; v < X.rows(); ++v) {
+    int tied = 0;
+    for (int k = 0; k < 3; ++k)
+      if (const int g = out.map.plane_of(v, k); g >= 0) {
+        X(v, k) = static_cast<double>(q[g]) * h;
+        ++tied;
+      }
+    locked[v] = tied == 3;
+  }
+  Slide slide;
+  slide.tie = out.map.plane_of;
+  const UntangleReport u = untangle(tet_corners(reference), locked, p.deform.untangle, X, &slide);
+  for (size_t g = 0; g < q.size(); ++g) out.map.plane_offset[g] = static_cast<double>(q[g]) * h;
+  for (size_t c = 0; c < out.map.chart_offset.size(); ++c) out.map.chart_offset[c] = out.map.plane_offset[out.map.chart_plane[c]];
+  out.map.polycube.V = X;
+  out.map.inverted_tets = u.inverted_after;
+  if (stats) stats->add("quantized_inverted_tets", static_cast<double>(u.inverted_after));
+  if (u.inverted_after > 0)
+    return finish(Status::error("polycube extractor: " + std::to_string(u.inverted_after) +
+                                " tets stay inverted after the planes were moved to multiples of h = " + std::to_string(h) + ", " +
+                                charts_at_inverted(out.map.volume, X, surface.F, out.labeling)));
+  // 3. the lattice cells inside the polycube (its boundary lies on lattice planes, so a cell is
+  // inside or outside as a whole: its centre decides)
+  std::array<long long, 3> lo{}, n{};
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::llround(X.col(k).minCoeff() / h);
+    n[k] = std::llround(X.col(k).maxCoeff() / h) - lo[k];
+    if (n[k] < 1) return finish(Status::error("polycube extractor: the polycube is thinner than h along an axis"));
+  }
+  if (n[0] * n[1] * n[2] > 200'000'000LL) return finish(Status::error("polycube extractor: more than 2e8 lattice cells"));
+  const TetMesh& pc = out.map.polycube;
+  const TetLocator locator(pc);
+  auto cell_id = [&](long long i, long long j, long long k) { return i + n[0] * (j + n[1] * k); };
+  std::vector<char> inside(static_cast<size_t>(n[0] * n[1] * n[2]), 0);
+  long long cells = 0;
+  for (long long k = 0; k < n[2]; ++k)
+    for (long long j = 0; j < n[1]; ++j)
+      for (long long i = 0; i < n[0]; ++i) {
+        const Eigen::Vector3d c = h * Eigen::Vector3d(static_cast<double>(lo[0] + i) + 0.5, static_cast<double>(lo[1] + j) + 0.5,
+                                                      static_cast<double>(lo[2] + k) + 0.5);
+        if (locator.contains(c)) {
+          inside[cell_id(i, j, k)] = 1;
+          ++cells;
+        }
+      }
+  // Two parts of the polycube over one another (section 3.4) leave the cells' volume short of
+  // the tets'; parts that touch leave a lattice vertex non-manifold.
+  const double covered = static_cast<double>(cells) * h * h * h;
+  const double volume_q = tet_volumes(pc).sum();
+  if (std::abs(covered - volume_q) > 1e-3 * volume_q)
+    return finish(Status::error("polycube extractor: parts of the polycube overlap (its lattice cells hold " +
+                                std::to_string(covered / volume_q) + " of its volume)"));
+  auto present = [&](long long i, long long j, long long k) {
+    return i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] && inside[cell_id(i, j, k)];
+  };
+  long long touching = 0;
+  for (long long k = 0; k <= n[2]; ++k)
+    for (long long j = 0; j <= n[1]; ++j)
+      for (long long i = 0; i <= n[0]; ++i) {
+        int mask = 0;
+        for (int b = 0; b < 8; ++b)
+          if (present(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1))) mask |= 1 << b;
+        touching += mask != 0 && !manifold_vertex_block(mask);
+      }
+  if (touching > 0)
+    return finish(Status::error("polycube extractor: the quantized polycube touches itself at " + std::to_string(touching) +
+                                " lattice vertices"));
+  // 4. the hexes in polycube coordinates
+  static const int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  std::unordered_map<long long, int> vertex_of;
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<std::array<int, 8>> hexes;
+  hexes.reserve(static_cast<size_t>(cells));
+  for (long long k = 0; k < n[2]; ++k)
+    for (long long j = 0; j < n[1]; ++j)
+      for (long long i = 0; i < n[0]; ++i) {
+        if (!inside[cell_id(i, j, k)]) continue;
+        std::array<int, 8> e{};
+        for (int c = 0; c < 8; ++c) {
+          const long long a = i + kCorner[c][0], b = j + kCorner[c][1], d = k + kCorner[c][2];
+          const long long key = a + (n[0] + 1) * (b + (n[1] + 1) * d);
+          auto [it, added] = vertex_of.emplace(key, static_cast<int>(pts.size()));
+          if (added)
+            pts.push_back(h * Eigen::Vector3d(static_cast<double>(lo[0] + a), static_cast<double>(lo[1] + b),
+                                              static_cast<double>(lo[2] + d)));
+          e[c] = it->second;
+        }
+        hexes.push_back(e);
+      }
+  out.lattice_hexes = static_cast<long long>(hexes.size());
+  HexMesh m;
+  m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t v = 0; v < pts.size(); ++v) m.V.row(static_cast<Eigen::Index>(v)) = pts[v].transpose();
+  m.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
+  for (size_t e = 0; e < hexes.size(); ++e)
+    for (int c = 0; c < 8; ++c) m.H(static_cast<Eigen::Index>(e), c) = hexes[e][c];
+  std::vector<char> on_surface(pts.size(), 0);
+  const HexTopology topo = hex_topology(m);
+  std::vector<int> dirs(static_cast<size_t>(m.V.rows()), 0);  // bit l: a boundary face of label l
+  for (const int f : topo.boundary_faces) {
+    const auto& q4 = topo.faces[f];
+    const Eigen::Vector3d nrm = (m.V.row(q4[1]) - m.V.row(q4[0])).cross(m.V.row(q4[3]) - m.V.row(q4[0])).transpose();
+    Eigen::Index axis = 0;
+    nrm.cwiseAbs().maxCoeff(&axis);
+    const int l = 2 * static_cast<int>(axis) + (nrm[axis] > 0 ? 0 : 1);
+    for (const int v : q4) dirs[v] |= 1 << l;
+  }
+  if (p.padding > 0) {
+    // 5. padding: each boundary vertex gets a copy at its place; the vertex itself moves
+    // inwards along the sum of its boundary faces' inward normals (one per axis direction)
+    const Eigen::Index nv = m.V.rows();
+    std::vector<int> copy(static_cast<size_t>(nv), -1);
+    Eigen::MatrixX3d V(nv + static_cast<Eigen::Index>(std::count_if(dirs.begin(), dirs.end(), [](int d) { return d != 0; })), 3);
+    V.topRows(nv) = m.V;
+    Eigen::Index next = nv;
+    for (Eigen::Index v = 0; v < nv; ++v) {
+      if (!dirs[v]) continue;
+      Eigen::Vector3d inward = Eigen::Vector3d::Zero();
+      for (int l = 0; l < 6; ++l)
+        if (dirs[v] >> l & 1) inward -= label_direction(Eigen::Matrix3d::Identity(), l);
+      copy[v] = static_cast<int>(next);
+      V.row(next++) = m.V.row(v);
+      V.row(v) += p.padding * h * inward.transpose();
+    }
+    const Eigen::Index nh = m.H.rows(), nq = static_cast<Eigen::Index>(topo.boundary_faces.size());
+    Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor> H(nh + nq, 8);
+    H.topRows(nh) = m.H;
+    for (Eigen::Index i = 0; i < nq; ++i) {
+      const auto& q4 = topo.faces[topo.boundary_faces[i]];  // outward from its hex: the new hex's bottom
+      for (int c = 0; c < 4; ++c) {
+        H(nh + i, c) = q4[c];
+        H(nh + i, c + 4) = copy[q4[c]];
+      }
+    }
+    m.V = V;
+    m.H = H;
+    on_surface.assign(static_cast<size_t>(V.rows()), 0);
+    for (Eigen::Index v = nv; v < V.rows(); ++v) on_surface[v] = 1;
+    std::vector<int> copied_dirs(static_cast<size_t>(V.rows()), 0);
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (copy[v] >= 0) copied_dirs[copy[v]] = dirs[v];
+    dirs = copied_dirs;
+    out.padding_hexes = nq;
+  } else {
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v) on_surface[v] = topo.vertex_on_boundary[v];
+  }
+  // A surface vertex on an edge of the polycube (faces along two axes) may sit on a crease of
+  // the surface, one at a corner (three axes) on a corner: the optimizer keeps it there when the
+  // surface has such a feature within half an element, and treats it as any other otherwise.
+  std::vector<char> feature(on_surface.size(), 0);
+  for (size_t v = 0; v < dirs.size(); ++v) {
+    if (!on_surface[v]) continue;
+    int axes = 0;
+    for (int k = 0; k < 3; ++k) axes += (dirs[v] >> (2 * k) & 3) != 0;
+    if (axes >= 2) feature[v] = static_cast<char>(axes - 1);
+  }
+  // 6. back through the polycube map to the volume
+  GridHexMesh& g = out.hex;
+  g.mesh.H = m.H;
+  MapBackReport mbr;
+  if (!(s = map_back(pc, out.map.volume, m.V, g.mesh.V, &mbr))) return finish(Status::error("polycube extractor: " + s.message()));
+  if (stats) stats->add("outside", static_cast<double>(mbr.outside));
+  // The map is piecewise linear on tets about the hexes' size, so it can fold a hex where the
+  // polycube squeezes the volume (near its corners: 12 of 10,640 on the sphere with cylinder),
+  // and it flattens the lattice cell at a corner of the polycube that lies on a smooth surface
+  // (the sphere's: scaled Jacobian 0.004): the interior is untangled and smoothed with the
+  // boundary held, where the surface keeps it.
+  {
+    const HexTopology t = hex_topology(g.mesh);
+    std::vector<char> held(static_cast<size_t>(g.mesh.V.rows()), 0);
+    for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) held[v] = t.vertex_on_boundary[v];
+    Eigen::VectorXd size(g.mesh.H.rows());
+    for (Eigen::Index e = 0; e < g.mesh.H.rows(); ++e) {
+      double sum = 0;
+      for (const auto& ed : kHexEdges) sum += (g.mesh.V.row(g.mesh.H(e, ed[0])) - g.mesh.V.row(g.mesh.H(e, ed[1]))).norm();
+      size[e] = sum / 12;
+    }
+    const UntangleReport ur = untangle(hex_corners(g.mesh, size), held, p.interior, g.mesh.V);
+    if (stats) {
+      stats->add("folded_corners", static_cast<double>(ur.inverted_before));
+      stats->add("folded_corners_after", static_cast<double>(ur.inverted_after));
+    }
+  }
+  g.on_surface = on_surface;
+  g.feature = feature;
+  g.core_hexes = out.lattice_hexes;
+  g.padding_hexes = out.padding_hexes;
+  g.h = std::cbrt(tet_volumes(tets).sum() / static_cast<double>(std::max<Eigen::Index>(1, g.mesh.H.rows())));
+  return finish({});
+}
+
+}  // namespace hexmag
