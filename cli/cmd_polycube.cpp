@@ -1,5 +1,6 @@
-// hexmag polycube INPUT: the polycube labelling of a surface (the first step of the polycube
-// extractor, issue 8; the deformation into the polycube and the extraction are not built yet).
+// hexmag polycube INPUT: the polycube labelling of a surface and the deformation of its volume
+// into the polycube (the polycube extractor's first steps, issue 8; `hexmag mesh --extractor
+// polycube` runs the whole extractor).
 #include <cstdio>
 #include <iostream>
 
@@ -18,7 +19,7 @@ namespace hexmag::cli {
 int cmd_polycube(int argc, char** argv) {
   Args args("hexmag polycube INPUT [options]",
             "Polycube labelling of a closed triangle surface, the first step of the polycube\n"
-            "extractor (its deformation and extraction are still to come): the surface is remeshed\n"
+            "extractor (hexmag mesh --extractor polycube runs all of it): the surface is remeshed\n"
             "to a working resolution, each triangle gets the direction +X, -X, +Y, -Y, +Z or -Z of\n"
             "the volume's principal axes nearest its normal, a graph cut makes the charts compact,\n"
             "and the labelling is checked (no chart beside its opposite, corners of three charts on\n"
@@ -26,7 +27,7 @@ int cmd_polycube(int argc, char** argv) {
             "invalid.");
   args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
       .option("output", "FILE", "the working surface coloured by label (.ply or .off)")
-      .option("polycube", "FILE", "also deform the volume into the polycube and write its surface, coloured by label")
+      .option("polycube", "FILE", "also flatten the volume into the polycube and write its surface, coloured by label")
       .option("axes", "principal|xyz", "the frame of the labels", "principal")
       .option("compactness", "F", "cost of chart boundaries against normal misfit", "1")
       .option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000");

@@ -35,18 +35,6 @@ struct Grid {
   long long cells() const { return static_cast<long long>(n[0]) * n[1] * n[2]; }
 };
 
-// VTK corner c of cell (i, j, k) as lattice offsets.
-constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-
-HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::array<int, 8>>& hexes) {
-  HexMesh m;
-  m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
-  for (size_t i = 0; i < pts.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
-  m.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
-  for (size_t e = 0; e < hexes.size(); ++e)
-    for (int k = 0; k < 8; ++k) m.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
-  return m;
-}
 
 // Pillowing by surface patch: the padding hexes whose boundary face lies on patch P are shrunk
 // away from the rest, and a sheet of hexes fills the gap (one per face between them and the
@@ -345,6 +333,16 @@ void pillow_padding(const TriMesh& surface, const TriangleTree& tree, const std:
 static Status extract_once(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
                            StageStats* stats);
 
+HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::array<int, 8>>& hexes) {
+  HexMesh m;
+  m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t i = 0; i < pts.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  m.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
+  for (size_t e = 0; e < hexes.size(); ++e)
+    for (int k = 0; k < 8; ++k) m.H(static_cast<Eigen::Index>(e), k) = hexes[e][k];
+  return m;
+}
+
 bool manifold_vertex_block(int mask) {
   auto connected = [](int set) {
     if (set == 0) return true;
@@ -434,7 +432,7 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
   std::vector<char> core(g.cells(), 0);
   auto cell_depth = [&](int i, int j, int k) {
     float m = 1e30f;
-    for (const auto& o : kCorner) m = std::min(m, sd[g.vertex(i + o[0], j + o[1], k + o[2])]);
+    for (const auto& o : kLatticeCorner) m = std::min(m, sd[g.vertex(i + o[0], j + o[1], k + o[2])]);
     return m;
   };
   for (int k = 0; k < g.n[2]; ++k)
@@ -457,8 +455,8 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
           const float depth = cell_depth(i, j, k);
           if (depth < 0 || depth > 1.74f) continue;
           for (const auto& [a, b] : segs) {
-            const Eigen::Vector3d xa = g.point(i + kCorner[a][0], j + kCorner[a][1], k + kCorner[a][2]);
-            const Eigen::Vector3d d = g.point(i + kCorner[b][0], j + kCorner[b][1], k + kCorner[b][2]) - xa;
+            const Eigen::Vector3d xa = g.point(i + kLatticeCorner[a][0], j + kLatticeCorner[a][1], k + kLatticeCorner[a][2]);
+            const Eigen::Vector3d d = g.point(i + kLatticeCorner[b][0], j + kLatticeCorner[b][1], k + kLatticeCorner[b][2]) - xa;
             if (tree.ray_hit(xa, d.normalized(), d.norm()) > 0) {
               cut[c0] = 1;
               break;
@@ -566,7 +564,7 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
       for (int i = 0; i < g.n[0]; ++i) {
         if (!core[g.cell(i, j, k)]) continue;
         std::array<int, 8> h;
-        for (int c8 = 0; c8 < 8; ++c8) h[c8] = lattice(i + kCorner[c8][0], j + kCorner[c8][1], k + kCorner[c8][2]);
+        for (int c8 = 0; c8 < 8; ++c8) h[c8] = lattice(i + kLatticeCorner[c8][0], j + kLatticeCorner[c8][1], k + kLatticeCorner[c8][2]);
         hexes.push_back(h);
       }
   if (hexes.empty()) return Status::error("grid extraction: no grid cell lies inside the volume (element size too large)");

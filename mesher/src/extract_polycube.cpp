@@ -99,7 +99,10 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   const Eigen::Matrix3d frame = p.principal_axes ? volume_principal_axes(surface) : Eigen::Matrix3d::Identity();
   Status s = label_polycube(surface, frame, p.label, out.labeling);
   if (!s) return finish(Status::error("polycube extractor: " + s.message()));
-  s = deform_to_polycube(tets, surface.F, out.labeling, p.deform, out.map);
+  StageStats def("deform");
+  s = deform_to_polycube(tets, surface.F, out.labeling, p.deform, out.map, &def);
+  if (stats)
+    for (const auto& [key, value] : def.figures) stats->add("deform_" + key, value);
   if (!s) {
     if (out.map.polycube.V.rows() > 0)
       return finish(Status::error("polycube extractor: " + s.message() + ", " +
@@ -110,8 +113,8 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   // planes: every chart has four) while the tets are untangled against their original shape
   const TetMesh reference{out.map.volume.V * frame, out.map.volume.T};
   Eigen::MatrixX3d X = out.map.polycube.V;
-  const Eigen::VectorXd vol = tet_volumes(out.map.polycube);
-  double volume = vol.sum(), area = 0;
+  const double volume = tet_volumes(out.map.polycube).sum();
+  double area = 0;
   const TriMesh cube{X.topRows(surface.V.rows()), surface.F};
   for (Eigen::Index f = 0; f < cube.F.rows(); ++f) area += triangle_area(cube.V, cube.F, f);
   out.h = p.h > 0 ? p.h : spacing_for(volume, p.padding > 0 ? area : 0, p.target_hexes);
@@ -186,7 +189,6 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
     return finish(Status::error("polycube extractor: the quantized polycube touches itself at " + std::to_string(touching) +
                                 " lattice vertices"));
   // 4. the hexes in polycube coordinates
-  static const int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
   std::unordered_map<long long, int> vertex_of;
   std::vector<Eigen::Vector3d> pts;
   std::vector<std::array<int, 8>> hexes;
@@ -197,7 +199,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
         if (!inside[cell_id(i, j, k)]) continue;
         std::array<int, 8> e{};
         for (int c = 0; c < 8; ++c) {
-          const long long a = i + kCorner[c][0], b = j + kCorner[c][1], d = k + kCorner[c][2];
+          const long long a = i + kLatticeCorner[c][0], b = j + kLatticeCorner[c][1], d = k + kLatticeCorner[c][2];
           const long long key = a + (n[0] + 1) * (b + (n[1] + 1) * d);
           auto [it, added] = vertex_of.emplace(key, static_cast<int>(pts.size()));
           if (added)
@@ -208,12 +210,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
         hexes.push_back(e);
       }
   out.lattice_hexes = static_cast<long long>(hexes.size());
-  HexMesh m;
-  m.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
-  for (size_t v = 0; v < pts.size(); ++v) m.V.row(static_cast<Eigen::Index>(v)) = pts[v].transpose();
-  m.H.resize(static_cast<Eigen::Index>(hexes.size()), 8);
-  for (size_t e = 0; e < hexes.size(); ++e)
-    for (int c = 0; c < 8; ++c) m.H(static_cast<Eigen::Index>(e), c) = hexes[e][c];
+  HexMesh m = to_hex_mesh(pts, hexes);
   std::vector<char> on_surface(pts.size(), 0);
   const HexTopology topo = hex_topology(m);
   std::vector<int> dirs(static_cast<size_t>(m.V.rows()), 0);  // bit l: a boundary face of label l

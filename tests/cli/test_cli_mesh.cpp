@@ -96,3 +96,44 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
   EXPECT_EQ(c.code, 1);
   EXPECT_NE(c.err.find("missing.off"), std::string::npos);
 }
+
+TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
+  // The polycube's lattice follows the surface instead of cutting it into a staircase: at about
+  // 3,000 hexes 44 base-complex components against the grid's 3,292, Hausdorff 2.4 per mille
+  // against 15.7 (measured).  Its worst hexes are the padding's at the polycube's concave
+  // corners around the cylinder's foot (min scaled Jacobian 0.069).
+  const std::string off = test::tmp_path("swc_pc.off");
+  ASSERT_EQ(run("shape sphere_with_cylinder -o " + off).code, 0);
+  nlohmann::json j[2];
+  const char* ex[2] = {"polycube", "grid"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = test::tmp_path(std::string("swc_") + ex[k] + ".vtu");
+    const CliRun c = run("mesh " + off + " --roi none --target-hex 3000 --extractor " + ex[k] + " -o " + out);
+    ASSERT_EQ(c.code, 0) << c.err;
+    j[k] = read_json(test::tmp_path(std::string("swc_") + ex[k] + ".report.json"));
+    EXPECT_EQ(j[k]["extractor"].get<std::string>(), ex[k]);
+    EXPECT_TRUE(j[k]["success"].get<bool>());
+  }
+  const auto& q = j[0]["quality"];
+  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
+  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.03);
+  EXPECT_GT(q["avg_scaled_jacobian"].get<double>(), 0.85);
+  EXPECT_NEAR(q["hex_count"].get<double>(), 3000.0, 0.25 * 3000);
+  EXPECT_LT(5 * q["base_complex_components"].get<long long>(), j[1]["quality"]["base_complex_components"].get<long long>());
+  EXPECT_LT(q["hausdorff_mesh_to_ref_permille"].get<double>(), 3.0);
+  EXPECT_LT(2 * q["hausdorff_mesh_to_ref_permille"].get<double>(), j[1]["quality"]["hausdorff_mesh_to_ref_permille"].get<double>());
+}
+
+TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
+  // The magnified bear's polycube deformation keeps tets inverted (about 12,000, measured): the
+  // grid makes the mesh, and the report names the polycube's failure.
+  const std::string out = test::tmp_path("bear_pc.vtu");
+  const CliRun c = run("mesh " + model("bear") + " --extractor polycube --target-hex 3000 -o " + out);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(test::tmp_path("bear_pc.report.json"));
+  EXPECT_EQ(j["extractor_asked"].get<std::string>(), "polycube");
+  EXPECT_EQ(j["extractor"].get<std::string>(), "grid");
+  EXPECT_NE(j["polycube_failure"].get<std::string>().find("polycube"), std::string::npos);
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_NE(c.out.find("the grid extractor runs instead"), std::string::npos) << c.out;
+}

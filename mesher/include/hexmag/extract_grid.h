@@ -5,6 +5,9 @@
 /// well inside form the core, which is made manifold; one padding layer joins the core's boundary
 /// quads to their projections on the surface, so no hex has two faces on the surface across a
 /// feature (the padding of octree and polycube meshers; Marechal 2009, Gregson et al. 2011).
+#include <array>
+#include <vector>
+
 #include "hexmag/status.h"
 #include "hexmag/features.h"
 #include "hexmag/types.h"
@@ -47,6 +50,13 @@ struct GridHexMesh {
   long long detached_cells = 0;  ///< core cells dropped for lying apart from its largest part
   long long cut_cells = 0;       ///< cells with every corner deep enough kept out of the core because the surface crosses them
 };
+
+/// Corner c (VTK order) of lattice cell (i, j, k) as offsets from (i, j, k).
+inline constexpr int kLatticeCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                             {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+
+/// A hex mesh of these points and hexes (VTK order).
+HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& points, const std::vector<std::array<int, 8>>& hexes);
 
 /// Is the set of present cells around a lattice vertex (2x2x2 block, bit b = cell (b&1, b>>1&1,
 /// b>>2&1)) a manifold configuration: present and absent cells each face-connected (or empty)?
