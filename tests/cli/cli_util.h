@@ -40,6 +40,14 @@ inline CliRun run(const std::string& args) {
 /// Path of a public model of libcgal-demo: model("bear") -> DATA/meshes/bear.off.
 inline std::string model(const std::string& name) { return data_dir() + "/meshes/" + name + ".off"; }
 
+/// The whole of a file ("" when it cannot be read).
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 inline nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
   return nlohmann::json::parse(in);

@@ -14,16 +14,6 @@ using test::model;
 using test::read_json;
 using test::run;
 
-namespace {
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-}  // namespace
 
 TEST(CliMagnify, PublicModelsGiveAValidMapAndReportTheFactors) {
   for (const char* name : {"bear", "bunny00", "knot"}) {
@@ -51,7 +41,7 @@ TEST(CliMagnify, PublicModelsGiveAValidMapAndReportTheFactors) {
       }
     }
     // both meshes written, same connectivity (the cell block is identical text)
-    const std::string d = slurp(vtk), o = slurp(test::tmp_path(std::string(name) + "_mag.original.vtk"));
+    const std::string d = test::read_file(vtk), o = test::read_file(test::tmp_path(std::string(name) + "_mag.original.vtk"));
     ASSERT_FALSE(d.empty());
     ASSERT_FALSE(o.empty());
     auto cells = [](const std::string& t) { return t.substr(t.find("CELLS"), t.find("CELL_DATA") - t.find("CELLS")); };
@@ -67,7 +57,7 @@ TEST(CliMagnify, SameInputSameMeshWhateverTheOtherOptions) {
   ASSERT_EQ(run("magnify " + model("bunny00") + " -o " + a).code, 0);
   ASSERT_EQ(run("magnify " + model("bunny00") + " -o " + b + " --json " + test::tmp_path("b.json") +
                 " --surface " + test::tmp_path("b.ply")).code, 0);
-  EXPECT_EQ(slurp(a), slurp(b));
+  EXPECT_EQ(test::read_file(a), test::read_file(b));
 }
 
 TEST(CliMagnify, ExplicitScaleIsUsedOrReducedAndSaidSo) {

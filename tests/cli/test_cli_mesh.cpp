@@ -122,6 +122,10 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   EXPECT_LT(5 * q["base_complex_components"].get<long long>(), j[1]["quality"]["base_complex_components"].get<long long>());
   EXPECT_LT(q["hausdorff_mesh_to_ref_permille"].get<double>(), 3.0);
   EXPECT_LT(2 * q["hausdorff_mesh_to_ref_permille"].get<double>(), j[1]["quality"]["hausdorff_mesh_to_ref_permille"].get<double>());
+  // deterministic: the same input and options give the same mesh, byte for byte
+  const std::string again = test::tmp_path("swc_polycube_again.vtu");
+  ASSERT_EQ(run("mesh " + off + " --roi none --target-hex 3000 --extractor polycube -o " + again).code, 0);
+  EXPECT_EQ(test::read_file(again), test::read_file(test::tmp_path("swc_polycube.vtu")));
 }
 
 TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
