@@ -97,6 +97,7 @@ int cmd_mesh(int argc, char** argv) {
   if (extractor != "grid" && extractor != "polycube")
     throw UsageError("--extractor: 'grid' or 'polycube' expected, not '" + extractor + "'");
   if (args.has("polycube") && extractor != "polycube") throw UsageError("--polycube needs --extractor polycube");
+  const double polycube_padding = args.number("polycube-padding", 0.0, 0.49);
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);
@@ -152,7 +153,7 @@ int cmd_mesh(int argc, char** argv) {
   pp.optimize = op;
   pp.extractor = extractor;
   pp.polycube.principal_axes = gp.principal_axes;
-  pp.polycube.padding = args.number("polycube-padding", 0.0, 0.49);
+  pp.polycube.padding = polycube_padding;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
