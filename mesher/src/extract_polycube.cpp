@@ -282,21 +282,10 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   // and it flattens the lattice cell at a corner of the polycube that lies on a smooth surface
   // (the sphere's: scaled Jacobian 0.004): the interior is untangled and smoothed with the
   // boundary held, where the surface keeps it.
-  {
-    const HexTopology t = hex_topology(g.mesh);
-    std::vector<char> held(static_cast<size_t>(g.mesh.V.rows()), 0);
-    for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) held[v] = t.vertex_on_boundary[v];
-    Eigen::VectorXd size(g.mesh.H.rows());
-    for (Eigen::Index e = 0; e < g.mesh.H.rows(); ++e) {
-      double sum = 0;
-      for (const auto& ed : kHexEdges) sum += (g.mesh.V.row(g.mesh.H(e, ed[0])) - g.mesh.V.row(g.mesh.H(e, ed[1]))).norm();
-      size[e] = sum / 12;
-    }
-    const UntangleReport ur = untangle(hex_corners(g.mesh, size), held, p.interior, g.mesh.V);
-    if (stats) {
-      stats->add("folded_corners", static_cast<double>(ur.inverted_before));
-      stats->add("folded_corners_after", static_cast<double>(ur.inverted_after));
-    }
+  const UntangleReport ur = untangle(hex_corners(g.mesh, hex_mean_edge_lengths(g.mesh)), on_surface, p.interior, g.mesh.V);
+  if (stats) {
+    stats->add("folded_corners", static_cast<double>(ur.inverted_before));
+    stats->add("folded_corners_after", static_cast<double>(ur.inverted_after));
   }
   g.on_surface = on_surface;
   g.feature = feature;

@@ -19,6 +19,16 @@ const std::array<std::array<int, 3>, 8> kHexCornerNeighbors = {{
 const std::array<std::array<int, 2>, 12> kHexEdgeFaces = {{
     {0, 2}, {0, 4}, {1, 2}, {1, 4}, {0, 5}, {0, 3}, {1, 5}, {1, 3}, {2, 5}, {2, 3}, {3, 4}, {4, 5}}};
 
+Eigen::VectorXd hex_mean_edge_lengths(const HexMesh& mesh) {
+  Eigen::VectorXd h(mesh.H.rows());
+  for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
+    double s = 0;
+    for (const auto& ed : kHexEdges) s += (mesh.V.row(mesh.H(e, ed[0])) - mesh.V.row(mesh.H(e, ed[1]))).norm();
+    h[e] = s / 12;
+  }
+  return h;
+}
+
 long long remove_unreferenced_vertices(HexMesh& mesh) {
   std::vector<int> map(mesh.V.rows(), -1);
   for (Eigen::Index h = 0; h < mesh.H.rows(); ++h)

@@ -91,11 +91,8 @@ Status map_back(const TetMesh& deformed, const TetMesh& original, const Eigen::M
       // a point a hair outside follows the nearest tet's affine map (extended beyond the tet),
       // so that where the map is the identity it stays put instead of being pulled onto the
       // boundary (which folded 15 hexes of pipe.off's polycube mesh, unmagnified)
-      Eigen::Matrix3d E;
-      const Eigen::Vector3d o = deformed.V.row(deformed.T(t, 0)).transpose();
-      for (int k = 0; k < 3; ++k) E.col(k) = deformed.V.row(deformed.T(t, k + 1)).transpose() - o;
-      const Eigen::Vector3d l = E.fullPivLu().solve(x - o);
-      if (l.allFinite()) b << 1 - l.sum(), l[0], l[1], l[2];
+      const Eigen::Vector4d unclamped = loc.barycentric(t, x);
+      if (unclamped.allFinite()) b = unclamped;
     }
     Eigen::Vector3d y = Eigen::Vector3d::Zero(), z = Eigen::Vector3d::Zero();
     for (int k = 0; k < 4; ++k) {

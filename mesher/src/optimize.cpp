@@ -28,12 +28,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   r.min_sj_before = sj.minCoeff();
   r.avg_sj_before = sj.mean();
   // reference cube per element: its mean edge length (defined even for inverted elements)
-  Eigen::VectorXd h(mesh.H.rows());
-  for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
-    double s = 0;
-    for (const auto& ed : kHexEdges) s += (mesh.V.row(mesh.H(e, ed[0])) - mesh.V.row(mesh.H(e, ed[1]))).norm();
-    h[e] = s / 12;
-  }
+  const Eigen::VectorXd h = hex_mean_edge_lengths(mesh);
   const CornerMesh cm = hex_corners(mesh, h);
   const Eigen::MatrixX3d start = mesh.V;
   const TriangleTree tree(surface.V, surface.F);

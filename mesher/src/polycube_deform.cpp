@@ -33,12 +33,12 @@ int find_root(std::vector<int>& parent, int i) {
 }
 
 // Split, one after another, every interior edge and then every interior triangle of `m` whose
-// corners all share a plane (on_plane[3 v + k]: the plane vertex v's coordinate k lies on, -1
-// none; vertices added get none).  Surface edges and triangles are those of F.
+// corners all share a plane (on_plane(v, k): the plane vertex v's coordinate k lies on, -1 none;
+// vertices added get none).  Surface edges and triangles are those of F.
 // @return the splits made
-long long split_in_plane(const Eigen::MatrixX3i& F, const std::vector<int>& on_plane, TetMesh& m) {
+long long split_in_plane(const Eigen::MatrixX3i& F, const Eigen::MatrixX3i& on_plane, TetMesh& m) {
   const Eigen::Index nv0 = m.V.rows();
-  auto plane = [&](int v, int k) { return v < nv0 ? on_plane[3 * static_cast<size_t>(v) + k] : -1; };
+  auto plane = [&](int v, int k) { return v < nv0 ? on_plane(v, k) : -1; };
   auto share = [&](std::initializer_list<int> vs) {
     for (int k = 0; k < 3; ++k) {
       const int g = plane(*vs.begin(), k);
@@ -180,18 +180,16 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
   // the polycube, with tets on both sides of it: some would have to invert.  Each is split at
   // its midpoint (centroid), a new free vertex (TetGen leaves such slivers under curved
   // surfaces: bunny00 had 374 tets with four corners on one plane).
-  std::vector<int> root(static_cast<size_t>(nv0) * 3, -1);
+  Eigen::MatrixX3i plane_of = Eigen::MatrixX3i::Constant(nv0, 3, -1);
   for (Eigen::Index v = 0; v < nv0; ++v)
     for (int k = 0; k < 3; ++k)
-      if (owner(v, k) >= 0) root[3 * v + k] = find_root(parent, owner(v, k));
+      if (owner(v, k) >= 0) plane_of(v, k) = group_of[find_root(parent, owner(v, k))];
   TetMesh volume{tets.V, tets.T};
-  const long long splits = split_in_plane(F, root, volume);
+  const long long splits = split_in_plane(F, plane_of, volume);
   const Eigen::Index nv = volume.V.rows();
-  Slide slide;
+  Slide slide;  // the new vertices lie on no plane
   slide.tie = Eigen::MatrixX3i::Constant(nv, 3, -1);
-  for (Eigen::Index v = 0; v < nv0; ++v)
-    for (int k = 0; k < 3; ++k)
-      if (owner(v, k) >= 0) slide.tie(v, k) = group_of[find_root(parent, owner(v, k))];
+  slide.tie.topRows(nv0) = plane_of;
   // work in the frame's coordinates, where label l is the axis l / 2
   Eigen::MatrixX3d X = volume.V * lab.frame;
   const TetMesh reference{X, volume.T};

@@ -49,6 +49,10 @@ struct HexTopology {
 /// The 4 unique edges of unique face q.
 std::array<int, 4> hex_face_edges(const HexTopology& t, int q);
 
+/// The mean length of each hex's 12 edges (defined for inverted elements too): the edge of the
+/// reference cube the untangler measures each hex against.  @return #H values
+Eigen::VectorXd hex_mean_edge_lengths(const HexMesh& mesh);
+
 /// Remove the vertices no hexahedron uses and renumber the rest in their order.
 /// @param[in,out] mesh  #V x 3, #H x 8
 /// @return the number of vertices removed

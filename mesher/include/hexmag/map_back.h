@@ -24,9 +24,10 @@ class TetLocator {
   bool locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const;
   /// Whether p lies in a tet (coordinates >= -1e-9); no search for the nearest tet.
   bool contains(const Eigen::Vector3d& p) const;
+  /// p's barycentric coordinates in tet t, unclamped (negative ones when p lies outside t).
+  Eigen::Vector4d barycentric(int t, const Eigen::Vector3d& p) const;
 
  private:
-  Eigen::Vector4d barycentric(int t, const Eigen::Vector3d& p) const;
   /// Best tet (largest smallest coordinate) among those whose box lies within r of p.
   double search(const Eigen::Vector3d& p, double r, int& tet, Eigen::Vector4d& bary, double best) const;
   const TetMesh& mesh_;
