@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
 #include <unordered_map>
 
@@ -76,6 +77,26 @@ std::vector<long long> quantize_planes(const PolycubeMap& pm, double h) {
   return q;
 }
 
+// The charts to pad: all but those whose boundary runs along creases of the surface (dihedral
+// angle over crease_deg) for at least `fraction` of its length.
+std::vector<char> charts_to_pad(const TriMesh& surface, const PolycubeLabeling& lab, double fraction, double crease_deg) {
+  const size_t nc = lab.chart_label.size();
+  std::vector<double> boundary(nc, 0), sharp(nc, 0);
+  const double cos_crease = std::cos(crease_deg * M_PI / 180);
+  for (const auto& [e, fs] : edge_faces_of(surface.F)) {
+    if (fs.size() != 2 || lab.chart[fs[0]] == lab.chart[fs[1]]) continue;
+    const double len = (surface.V.row(e.first) - surface.V.row(e.second)).norm();
+    const bool crease = triangle_normal(surface.V, surface.F, fs[0]).dot(triangle_normal(surface.V, surface.F, fs[1])) < cos_crease;
+    for (const int f : fs) {
+      boundary[lab.chart[f]] += len;
+      if (crease) sharp[lab.chart[f]] += len;
+    }
+  }
+  std::vector<char> pad(nc, 1);
+  for (size_t c = 0; c < nc; ++c) pad[c] = !(boundary[c] > 0 && sharp[c] >= fraction * boundary[c]);
+  return pad;
+}
+
 }  // namespace
 
 Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& p, PolycubeExtraction& out,
@@ -90,6 +111,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
       stats->add("h", out.h);
       stats->add("lattice_hexes", static_cast<double>(out.lattice_hexes));
       stats->add("padding_hexes", static_cast<double>(out.padding_hexes));
+      stats->add("unpadded_charts", static_cast<double>(std::count(out.chart_padded.begin(), out.chart_padded.end(), 0)));
     }
     return s;
   };
@@ -114,10 +136,13 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   const TetMesh reference{out.map.volume.V * frame, out.map.volume.T};
   Eigen::MatrixX3d X = out.map.polycube.V;
   const double volume = tet_volumes(out.map.polycube).sum();
-  double area = 0;
+  out.chart_padded = p.padding > 0 ? charts_to_pad(surface, out.labeling, p.unpadded_sharp_fraction, p.crease_angle_deg)
+                                   : std::vector<char>(out.labeling.chart_label.size(), 0);
+  double area = 0;  // of the padded charts
   const TriMesh cube{X.topRows(surface.V.rows()), surface.F};
-  for (Eigen::Index f = 0; f < cube.F.rows(); ++f) area += triangle_area(cube.V, cube.F, f);
-  out.h = p.h > 0 ? p.h : spacing_for(volume, p.padding > 0 ? area : 0, p.target_hexes);
+  for (Eigen::Index f = 0; f < cube.F.rows(); ++f)
+    if (out.chart_padded[out.labeling.chart[f]]) area += triangle_area(cube.V, cube.F, f);
+  out.h = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
   const double h = out.h;
   const std::vector<long long> q = quantize_planes(out.map, h);
   std::vector<char> locked(X.rows(), 0);
@@ -213,51 +238,101 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   HexMesh m = to_hex_mesh(pts, hexes);
   std::vector<char> on_surface(pts.size(), 0);
   const HexTopology topo = hex_topology(m);
-  std::vector<int> dirs(static_cast<size_t>(m.V.rows()), 0);  // bit l: a boundary face of label l
-  for (const int f : topo.boundary_faces) {
-    const auto& q4 = topo.faces[f];
+  // Each boundary quad's label (its outward axis direction) and chart (that of the polycube
+  // triangle under its centre).
+  const size_t nb = topo.boundary_faces.size();
+  std::vector<int> quad_label(nb), quad_chart(nb);
+  std::vector<Eigen::Vector3d> quad_normal(nb), quad_centre(nb);
+  const TriangleTree cube_tree(pc.V.topRows(surface.V.rows()), surface.F);
+  for (size_t i = 0; i < nb; ++i) {
+    const auto& q4 = topo.faces[topo.boundary_faces[i]];  // outward from its hex
     const Eigen::Vector3d nrm = (m.V.row(q4[1]) - m.V.row(q4[0])).cross(m.V.row(q4[3]) - m.V.row(q4[0])).transpose();
     Eigen::Index axis = 0;
     nrm.cwiseAbs().maxCoeff(&axis);
-    const int l = 2 * static_cast<int>(axis) + (nrm[axis] > 0 ? 0 : 1);
-    for (const int v : q4) dirs[v] |= 1 << l;
+    quad_label[i] = 2 * static_cast<int>(axis) + (nrm[axis] > 0 ? 0 : 1);
+    quad_normal[i] = nrm.normalized();
+    quad_centre[i] = Eigen::Vector3d::Zero();
+    for (const int v : q4) quad_centre[i] += m.V.row(v).transpose() / 4;
+    int f = -1;
+    cube_tree.squared_distance(quad_centre[i], nullptr, &f);
+    quad_chart[i] = out.labeling.chart[f];
   }
-  if (p.padding > 0) {
-    // 5. padding: each boundary vertex gets a copy at its place; the vertex itself moves
-    // inwards along the sum of its boundary faces' inward normals (one per axis direction)
+  // Selective padding needs the unpadded charts to meet the padded ones at convex polycube
+  // edges only (at a concave one the pushed vertex would leave the unpadded chart's quads over
+  // the padding), and a vertex's unpadded and padded quads on different axis directions: the
+  // charts breaking either are padded too, until none does.
+  std::vector<char>& padded = out.chart_padded;
+  std::map<std::pair<int, int>, std::vector<int>> quads_at_edge;
+  for (size_t i = 0; i < nb; ++i) {
+    const auto& q4 = topo.faces[topo.boundary_faces[i]];
+    for (int c = 0; c < 4; ++c) quads_at_edge[{std::min(q4[c], q4[(c + 1) % 4]), std::max(q4[c], q4[(c + 1) % 4])}].push_back(static_cast<int>(i));
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto& [e, qs] : quads_at_edge) {
+      if (qs.size() != 2) continue;
+      const int a = qs[0], b = qs[1];
+      if (padded[quad_chart[a]] == padded[quad_chart[b]]) continue;
+      const int unpadded = padded[quad_chart[a]] ? b : a, other = unpadded == a ? b : a;
+      const bool convex = (quad_centre[other] - quad_centre[unpadded]).dot(quad_normal[unpadded]) < 0;
+      if (!convex || quad_label[a] == quad_label[b]) {
+        padded[quad_chart[unpadded]] = 1;
+        changed = true;
+      }
+    }
+  }
+  std::vector<int> dirs(static_cast<size_t>(m.V.rows()), 0);   // bit l: a boundary quad of label l
+  std::vector<int> pdirs(static_cast<size_t>(m.V.rows()), 0);  // the same, padded quads only
+  for (size_t i = 0; i < nb; ++i)
+    for (const int v : topo.faces[topo.boundary_faces[i]]) {
+      dirs[v] |= 1 << quad_label[i];
+      if (padded[quad_chart[i]]) pdirs[v] |= 1 << quad_label[i];
+    }
+  if (std::any_of(pdirs.begin(), pdirs.end(), [](int d) { return d != 0; })) {
+    // 5. padding: each vertex of a padded quad gets a copy at its place; the vertex itself moves
+    // inwards along the sum of its padded quads' inward normals (one per axis direction), which
+    // keeps it in the planes of its unpadded quads
     const Eigen::Index nv = m.V.rows();
     std::vector<int> copy(static_cast<size_t>(nv), -1);
-    Eigen::MatrixX3d V(nv + static_cast<Eigen::Index>(std::count_if(dirs.begin(), dirs.end(), [](int d) { return d != 0; })), 3);
+    Eigen::MatrixX3d V(nv + static_cast<Eigen::Index>(std::count_if(pdirs.begin(), pdirs.end(), [](int d) { return d != 0; })), 3);
     V.topRows(nv) = m.V;
     Eigen::Index next = nv;
+    on_surface.assign(static_cast<size_t>(V.rows()), 0);
+    std::vector<int> new_dirs(static_cast<size_t>(V.rows()), 0);
     for (Eigen::Index v = 0; v < nv; ++v) {
-      if (!dirs[v]) continue;
+      // a vertex keeps the unpadded quads' directions; its copy, on the surface, all of them
+      new_dirs[v] = dirs[v] & ~pdirs[v];
+      on_surface[v] = new_dirs[v] != 0;
+      if (!pdirs[v]) continue;
       Eigen::Vector3d inward = Eigen::Vector3d::Zero();
       for (int l = 0; l < 6; ++l)
-        if (dirs[v] >> l & 1) inward -= label_direction(Eigen::Matrix3d::Identity(), l);
+        if (pdirs[v] >> l & 1) inward -= label_direction(Eigen::Matrix3d::Identity(), l);
       copy[v] = static_cast<int>(next);
+      on_surface[next] = 1;
+      new_dirs[next] = dirs[v];
       V.row(next++) = m.V.row(v);
       V.row(v) += p.padding * h * inward.transpose();
     }
-    const Eigen::Index nh = m.H.rows(), nq = static_cast<Eigen::Index>(topo.boundary_faces.size());
-    Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor> H(nh + nq, 8);
-    H.topRows(nh) = m.H;
-    for (Eigen::Index i = 0; i < nq; ++i) {
+    const Eigen::Index nh = m.H.rows();
+    std::vector<std::array<int, 8>> pillows;
+    for (size_t i = 0; i < nb; ++i) {
+      if (!padded[quad_chart[i]]) continue;
       const auto& q4 = topo.faces[topo.boundary_faces[i]];  // outward from its hex: the new hex's bottom
+      std::array<int, 8> e{};
       for (int c = 0; c < 4; ++c) {
-        H(nh + i, c) = q4[c];
-        H(nh + i, c + 4) = copy[q4[c]];
+        e[c] = q4[c];
+        e[c + 4] = copy[q4[c]];
       }
+      pillows.push_back(e);
     }
+    Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor> H(nh + static_cast<Eigen::Index>(pillows.size()), 8);
+    H.topRows(nh) = m.H;
+    for (size_t i = 0; i < pillows.size(); ++i)
+      for (int c = 0; c < 8; ++c) H(nh + static_cast<Eigen::Index>(i), c) = pillows[i][c];
     m.V = V;
     m.H = H;
-    on_surface.assign(static_cast<size_t>(V.rows()), 0);
-    for (Eigen::Index v = nv; v < V.rows(); ++v) on_surface[v] = 1;
-    std::vector<int> copied_dirs(static_cast<size_t>(V.rows()), 0);
-    for (Eigen::Index v = 0; v < nv; ++v)
-      if (copy[v] >= 0) copied_dirs[copy[v]] = dirs[v];
-    dirs = copied_dirs;
-    out.padding_hexes = nq;
+    dirs = new_dirs;
+    out.padding_hexes = static_cast<long long>(pillows.size());
   } else {
     for (Eigen::Index v = 0; v < m.V.rows(); ++v) on_surface[v] = topo.vertex_on_boundary[v];
   }

@@ -12,6 +12,34 @@
 #include "hexmag/quality.h"
 
 namespace hexmag {
+namespace {
+
+// Undo what made hexes worse: every hex now under `floor` and under its quality at the start
+// (sj_before) gets its eight vertices back from `before`, until no such hex is left.  Each pass
+// restores at least one vertex (a hex whose eight are all restored has its old quality), so it
+// ends, at worst with `before` itself.  @return the vertices restored
+long long revert_worsened(const Eigen::VectorXd& sj_before, const Eigen::MatrixX3d& before, double floor, HexMesh& mesh) {
+  std::vector<char> restored(mesh.V.rows(), 0);
+  long long n = 0;
+  for (;;) {
+    const Eigen::VectorXd sj = scaled_jacobian(mesh);
+    bool any = false;
+    for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
+      if (!(sj[e] < std::min(floor, sj_before[e]))) continue;
+      for (int k = 0; k < 8; ++k) {
+        const int v = mesh.H(e, k);
+        if (restored[v]) continue;
+        restored[v] = 1;
+        mesh.V.row(v) = before.row(v);
+        ++n;
+        any = true;
+      }
+    }
+    if (!any) return n;
+  }
+}
+
+}  // namespace
 
 Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const std::vector<char>& feature,
                     const SurfaceLabels& labels, const OptimizeParams& p,
@@ -203,12 +231,26 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     sj = scaled_jacobian(mesh);
     ++r.unprojected_rounds;
   }
+  // Polishing a valid mesh: short sliding rounds, each projection guarded.  The surface
+  // vertices move little in a round, so the projection keeps close to the shapes the round made,
+  // and what it folds anyway is undone.
+  if (p.polish_rounds > 0 && (sj.array() <= 0).count() == 0 && r.unprojected_rounds == 0) {
+    for (int round = 0; round < p.polish_rounds; ++round) {
+      if (p.fit_weight > 0) fit_targets();
+      const Eigen::MatrixX3d before = mesh.V;
+      untangle(cm, held, p.polish, mesh.V, &slide, p.fit_weight > 0 ? &anchors : nullptr);
+      project();
+      r.reverted_vertices += revert_worsened(sj, before, p.guard_quality, mesh);
+      sj = scaled_jacobian(mesh);
+      ++r.polish_rounds;
+    }
+  }
   // never hand back something worse than what came in
   const long long inv = (sj.array() <= 0).count();
   if (inv > r.inverted_before || (inv == r.inverted_before && sj.minCoeff() < r.min_sj_before)) {
     mesh.V = start;
     sj = scaled_jacobian(mesh);
-    r.slide_rounds = 0;
+    r.slide_rounds = r.polish_rounds = 0;
     r.kept_input = true;
   }
   r.inverted_after = (sj.array() <= 0).count();
@@ -224,6 +266,10 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("slide_rounds", r.slide_rounds);
     stats->add("fit_samples", static_cast<double>(r.fit_samples));
     stats->add("unprojected_rounds", r.unprojected_rounds);
+    if (p.polish_rounds > 0) {
+      stats->add("polish_rounds", r.polish_rounds);
+      stats->add("reverted_vertices", static_cast<double>(r.reverted_vertices));
+    }
     stats->add("crease_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 1)));
     stats->add("corner_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 2)));
   }

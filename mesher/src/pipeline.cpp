@@ -79,12 +79,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     if (ps) {
       out.grid = out.polycube.hex;
       st.push_back(ex);
-      // Its boundary vertices come from the surface through the map and stay there: the
-      // sliding rounds folded its padding (pipe.off: 1,219 padding hexes flipped by the second
-      // round's projection onto the curved wall), so only the interior is optimized.
-      OptimizeParams held = p.optimize;
-      held.slide_rounds = 0;
-      if (finish("the polycube", true, held) && s && out.optimized) {
+      if (finish("the polycube", true, p.polycube_optimize) && s && out.optimized) {
         out.extractor = "polycube";
         return {};
       }

@@ -99,9 +99,11 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
 
 TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   // The polycube's lattice follows the surface instead of cutting it into a staircase: at about
-  // 3,000 hexes 44 base-complex components against the grid's 3,292, Hausdorff 2.4 per mille
-  // against 15.7 (measured).  Its worst hexes are the padding's at the polycube's concave
-  // corners around the cylinder's foot (min scaled Jacobian 0.069).
+  // 3,000 hexes 43 base-complex components against the grid's 3,292, Hausdorff 2.6 per mille
+  // against 15.7 (measured).  The cap is not padded (its rim is a crease), and the guarded sliding
+  // rounds spread the polycube's corners on the sphere: min scaled Jacobian 0.293 (0.069 with
+  // every chart padded and the boundary held); the worst hexes are the padding's at the concave
+  // corners around the cylinder's foot.
   const std::string off = test::tmp_path("swc_pc.off");
   ASSERT_EQ(run("shape sphere_with_cylinder -o " + off).code, 0);
   nlohmann::json j[2];
@@ -116,7 +118,7 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   }
   const auto& q = j[0]["quality"];
   EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
-  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.03);
+  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.2);  // issue 8's bound
   EXPECT_GT(q["avg_scaled_jacobian"].get<double>(), 0.85);
   EXPECT_NEAR(q["hex_count"].get<double>(), 3000.0, 0.25 * 3000);
   EXPECT_LT(5 * q["base_complex_components"].get<long long>(), j[1]["quality"]["base_complex_components"].get<long long>());

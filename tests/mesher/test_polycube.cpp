@@ -9,6 +9,8 @@
 #include "hexmag/aabb.h"
 #include "hexmag/extract_polycube.h"
 #include "hexmag/hex_topology.h"
+#include "hexmag/optimize.h"
+#include "hexmag/pipeline.h"
 #include "hexmag/quality.h"
 #include "hexmag/segment.h"
 #include "hexmag/polycube.h"
@@ -247,4 +249,83 @@ TEST(ExtractPolycube, BadInputIsAnError) {
   const Status st = extract_polycube(tets, s, p, out);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(st.message().find("padding"), std::string::npos) << st.message();
+}
+
+namespace {
+
+// The polycube hex mesh of a closed surface at element size h, labelled along x, y, z.
+PolycubeExtraction polycube_mesh_xyz(const TriMesh& s, double h, StageStats* st) {
+  TetMesh tets;
+  EXPECT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  PolycubeParams p;
+  p.h = h;
+  p.principal_axes = false;
+  p.label.compactness = 0;  // flat faces: the normals decide
+  PolycubeExtraction out;
+  const Status status = extract_polycube(tets, s, p, out, st);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return out;
+}
+
+}  // namespace
+
+TEST(ExtractPolycube, ABoxBoundedByCreasesGetsNoPadding) {
+  // every chart of a box runs along creases: the lattice is the box, nothing to pad
+  const TriMesh s = test::box_surface(1.0, 0.6, 0.4);
+  StageStats st("extract polycube");
+  const PolycubeExtraction pc = polycube_mesh_xyz(s, 0.1, &st);
+  ASSERT_EQ(pc.chart_padded.size(), 6u);
+  EXPECT_EQ(std::count(pc.chart_padded.begin(), pc.chart_padded.end(), 0), 6);
+  EXPECT_EQ(pc.padding_hexes, 0);
+  EXPECT_EQ(pc.lattice_hexes, 10 * 6 * 4);
+  const Eigen::VectorXd sj = scaled_jacobian(pc.hex.mesh);
+  EXPECT_GT(sj.minCoeff(), 0.99);
+}
+
+TEST(ExtractPolycube, OnlyTheHolesWallOfAPlateIsPadded) {
+  // the symmetric eighth of a plate with a hole: its flat faces are bounded by creases and stay
+  // lattice faces; the hole's curved wall is padded, and its padding hexes meet the flat faces at
+  // the rim in a ring of quads (one face on the wall, one on the flat face)
+  const double a = 0.3;
+  const TriMesh s = plate_with_hole_quarter(1.0, a, 0.2, 0.04);
+  StageStats st("extract polycube");
+  const PolycubeExtraction pc = polycube_mesh_xyz(s, 0.05, &st);
+  ASSERT_EQ(pc.chart_padded.size(), pc.labeling.chart_label.size());
+  std::vector<int> on_wall(pc.chart_padded.size(), 1);
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const Eigen::Vector3d c = (s.V.row(s.F(f, 0)) + s.V.row(s.F(f, 1)) + s.V.row(s.F(f, 2))).transpose() / 3;
+    if (std::abs(std::hypot(c.x(), c.y()) - a) > 0.02) on_wall[pc.labeling.chart[f]] = 0;
+  }
+  ASSERT_GE(std::count(on_wall.begin(), on_wall.end(), 1), 1);
+  for (size_t c = 0; c < on_wall.size(); ++c) EXPECT_EQ(pc.chart_padded[c] != 0, on_wall[c] != 0) << "chart " << c;
+  EXPECT_GT(pc.padding_hexes, 0);
+  EXPECT_EQ(pc.lattice_hexes + pc.padding_hexes, pc.hex.mesh.H.rows());
+  QualityReport q;
+  ASSERT_TRUE(quality_report(pc.hex.mesh, &s, QualityParams{}, q).ok());
+  EXPECT_EQ(q.inverted_count, 0);
+  EXPECT_GT(q.min_scaled_jacobian, 0.7);  // measured 0.855
+  EXPECT_LT(q.base_complex_components, 10);
+  EXPECT_LT(q.hausdorff_permille, 3.0);
+}
+
+TEST(ExtractPolycube, GuardedSlidingRaisesTheSpheresWorstPaddingHexes) {
+  // The padded cube in the sphere starts valid with its worst hexes at the cube's corners; the
+  // pipeline's polycube optimizer (short sliding rounds, each projection guarded) moves the
+  // surface vertices along the sphere, keeps them on it, and never makes the worst hex worse.
+  const TriMesh s = uv_sphere(1.0, 32);
+  const PolycubeExtraction pc = polycube_mesh(s, 3000, 0.3);
+  HexMesh m = pc.hex.mesh;
+  OptimizeReport r;
+  const Status o = optimize_hex(s, pc.hex.on_surface, pc.hex.feature, pc.hex.labels,
+                                PipelineParams::polycube_optimize_params(), m, &r);
+  ASSERT_TRUE(o.ok()) << o.message();
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_FALSE(r.kept_input);
+  EXPECT_EQ(r.polish_rounds, 20);
+  EXPECT_GT(r.min_sj_after, r.min_sj_before + 0.2);  // measured 0.195 -> 0.537
+  EXPECT_GT(r.avg_sj_after, 0.85);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if (pc.hex.on_surface[v]) {
+      EXPECT_NEAR(m.V.row(v).norm(), 1.0, 0.01) << "vertex " << v;
+    }
 }

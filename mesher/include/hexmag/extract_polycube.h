@@ -6,12 +6,15 @@
 /// (quantization, distinct planes of one axis kept at least h apart so that no chart collapses)
 /// and the tets untangled with the planes held; the cells of the integer lattice inside the
 /// polycube form the mesh, and one padding layer is added by pushing the lattice's boundary
-/// vertices inwards (pillowing), so that no hex has two faces on the surface; every vertex is
+/// vertices inwards (pillowing) under the charts that are not bounded by creases, so that no hex
+/// has two faces on the surface across a smooth polycube edge; every vertex is
 /// sent back through the polycube map to the volume.  Overlapping polycube parts (section 3.4)
 /// and planes that touch after quantization are detected and reported as errors.
 #include <string>
+#include <vector>
 
 #include "hexmag/extract_grid.h"
+#include "hexmag/features.h"
 #include "hexmag/polycube.h"
 #include "hexmag/status.h"
 #include "hexmag/types.h"
@@ -27,6 +30,13 @@ struct PolycubeParams {
   /// The boundary lattice vertices are pushed inwards by this many h along the sum of their
   /// faces' inward normals, and the gap is filled by one layer of hexes; 0: no padding.
   double padding = 0.3;
+  /// Selective padding (after Cherchi, Livesu, Scateni, Attene 2019): a chart whose boundary runs
+  /// along creases of the surface for at least this fraction of its length is not padded, so a
+  /// flat cap on a cylinder keeps its rim as a ring of edges instead of squeezing a polycube
+  /// corner onto it (a boundary quad with a ~180 degree angle); charts meeting an unpadded one
+  /// at a concave polycube edge are padded all the same.  Above 1: every chart is padded.
+  double unpadded_sharp_fraction = 0.9;
+  double crease_angle_deg = kCreaseAngleDeg;  ///< dihedral angle over which a surface edge is a crease
   bool principal_axes = true;      ///< label in the volume's principal axes (false: x, y, z)
   /// The interior's untangling and smoothing after the map, the boundary held.
   UntangleOptions interior = shape_options(UntangleOptions{}.theta, 8, 100);
@@ -38,6 +48,7 @@ struct PolycubeExtraction {
   PolycubeMap map;           ///< the tets in the quantized polycube (frame coordinates)
   double h = 0;              ///< the lattice spacing in the polycube
   long long lattice_hexes = 0, padding_hexes = 0;
+  std::vector<char> chart_padded;  ///< per chart: it got a padding layer
 };
 
 /// Hex mesh of the volume of `tets`, whose first surface.V.rows() vertices are the surface's.

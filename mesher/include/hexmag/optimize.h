@@ -29,6 +29,14 @@ struct OptimizeParams {
   /// public models the attempts that end valid keep at most 30% after that round (anchor: 37 of
   /// 125; bunny00: 2 of 108), elephant's hopeless one 79% (287 of 362, then 60 s for nothing).
   double give_up_fraction = 0;
+  /// Polishing, once the mesh is valid: this many short sliding rounds (`polish`: one eps step
+  /// of few iterations, so the surface vertices stay near the surface), each followed by the
+  /// projection and a guard: the hexes left under guard_quality and worse than at the round's
+  /// start get their vertices back from the start of the round, so no round makes the worst
+  /// hex worse than min(its quality, guard_quality).  0: no polishing.
+  int polish_rounds = 0;
+  double guard_quality = 0.3;
+  UntangleOptions polish = shape_options(UntangleOptions{}.theta, 1, 50);
   UntangleOptions untangle = shape_options(UntangleOptions{}.theta, 8, 100);  // go on improving the shapes
 };
 
@@ -36,8 +44,10 @@ struct OptimizeReport {
   long long inverted_before = 0, inverted_after = 0;  ///< elements with scaled Jacobian <= 0
   double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
   int slide_rounds = 0;  ///< sliding rounds kept
+  int polish_rounds = 0;  ///< polishing rounds kept
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
-  long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
+  long long fit_samples = 0;
+  long long reverted_vertices = 0;  ///< restored by the guard, all rounds  ///< surface samples the boundary missed, in the last round
   bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
 };
 

@@ -31,6 +31,19 @@ struct PipelineParams {
   /// an inverted hex, the grid extractor runs instead and the stage says why.
   std::string extractor = "grid";
   PolycubeParams polycube;
+  /// The optimizer of the polycube's mesh, which starts valid: polishing only (20 short guarded
+  /// sliding rounds), with the surface fitting on, since the crease vertices would otherwise
+  /// bunch along the rims (a 59 degree gap on the cylinder's cap, 9.5 per mille).  The long
+  /// sliding rounds of `optimize` moved its surface vertices so far in their tangent planes that
+  /// the projection folded 460 hexes of the sphere with cylinder.
+  OptimizeParams polycube_optimize = polycube_optimize_params();
+  static OptimizeParams polycube_optimize_params() {
+    OptimizeParams o;
+    o.slide_rounds = 0;
+    o.polish_rounds = 20;
+    o.fit_weight = 2;
+    return o;
+  }
 };
 
 struct PipelineResult {
