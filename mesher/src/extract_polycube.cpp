@@ -142,22 +142,36 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   const TriMesh cube{X.topRows(surface.V.rows()), surface.F};
   for (Eigen::Index f = 0; f < cube.F.rows(); ++f)
     if (out.chart_padded[out.labeling.chart[f]]) area += triangle_area(cube.V, cube.F, f);
-  out.h = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
-  const double h = out.h;
-  const std::vector<long long> q = quantize_planes(out.map, h);
-  std::vector<char> locked(X.rows(), 0);
-  for (Eigen::Index v = 0; v < X.rows(); ++v) {
-    int tied = 0;
-    for (int k = 0; k < 3; ++k)
-      if (const int g = out.map.plane_of(v, k); g >= 0) {
-        X(v, k) = static_cast<double>(q[g]) * h;
-        ++tied;
-      }
-    locked[v] = tied == 3;
+  // Rounding the planes moves each by up to h / 2, and that can fold tets where planes come
+  // close (the sphere with cylinder at 5,000 hexes: 5 tets at its -X chart).  When h comes from
+  // the target count, a few spacings around it are tried in turn.
+  const double h0 = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
+  const std::vector<double> factors = p.h > 0 ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.96, 1.04, 0.92, 1.08};
+  std::vector<long long> q;
+  UntangleReport u;
+  int attempts = 0;
+  for (const double factor : factors) {
+    out.h = h0 * factor;
+    ++attempts;
+    q = quantize_planes(out.map, out.h);
+    X = out.map.polycube.V;
+    std::vector<char> locked(X.rows(), 0);
+    for (Eigen::Index v = 0; v < X.rows(); ++v) {
+      int tied = 0;
+      for (int k = 0; k < 3; ++k)
+        if (const int g = out.map.plane_of(v, k); g >= 0) {
+          X(v, k) = static_cast<double>(q[g]) * out.h;
+          ++tied;
+        }
+      locked[v] = tied == 3;
+    }
+    Slide slide;
+    slide.tie = out.map.plane_of;
+    u = untangle(tet_corners(reference), locked, p.deform.untangle, X, &slide);
+    if (u.inverted_after == 0) break;
   }
-  Slide slide;
-  slide.tie = out.map.plane_of;
-  const UntangleReport u = untangle(tet_corners(reference), locked, p.deform.untangle, X, &slide);
+  const double h = out.h;
+  if (stats) stats->add("quantize_attempts", attempts);
   for (size_t g = 0; g < q.size(); ++g) out.map.plane_offset[g] = static_cast<double>(q[g]) * h;
   for (size_t c = 0; c < out.map.chart_offset.size(); ++c) out.map.chart_offset[c] = out.map.plane_offset[out.map.chart_plane[c]];
   out.map.polycube.V = X;
@@ -165,7 +179,8 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   if (stats) stats->add("quantized_inverted_tets", static_cast<double>(u.inverted_after));
   if (u.inverted_after > 0)
     return finish(Status::error("polycube extractor: " + std::to_string(u.inverted_after) +
-                                " tets stay inverted after the planes were moved to multiples of h = " + std::to_string(h) + ", " +
+                                " tets stay inverted after the planes were moved to multiples of h = " + std::to_string(h) +
+                                (attempts > 1 ? " (the last of " + std::to_string(attempts) + " spacings tried)" : std::string()) + ", " +
                                 charts_at_inverted(out.map.volume, X, surface.F, out.labeling)));
   // 3. the lattice cells inside the polycube (its boundary lies on lattice planes, so a cell is
   // inside or outside as a whole: its centre decides)
