@@ -183,6 +183,43 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
   cgal::alpha_expansion(g.pairs, ecost, cost, labels);
   out.label.resize(nf);
   for (Eigen::Index f = 0; f < nf; ++f) out.label[f] = static_cast<int>(labels[f]);
+  // Teeth: a triangle with two of its neighbours in one other label has its three corners on
+  // that chart boundary, a straight line in the polycube, where it and the tets on it flatten
+  // (bear: 2 of the 7 tets left inverted).  It takes that label unless a neighbour opposes it.
+  std::vector<std::vector<int>> nbr(nf);
+  for (const auto& [a, b] : g.pairs) {
+    nbr[a].push_back(static_cast<int>(b));
+    nbr[b].push_back(static_cast<int>(a));
+  }
+  // @return the triangles relabelled
+  auto remove_teeth = [&]() {
+    long long total = 0;
+    for (int pass = 0; pass < 100; ++pass) {
+      long long changed = 0;
+      for (Eigen::Index f = 0; f < nf; ++f) {
+        for (const int a : nbr[f]) {
+          const int l = out.label[a];
+          if (l == out.label[f]) continue;
+          int same = 0;
+          bool opposed = false;
+          for (const int b : nbr[f]) {
+            same += out.label[b] == l;
+            opposed = opposed || out.label[b] == opposite_label(l);
+          }
+          if (same >= 2 && !opposed) {
+            out.label[f] = l;
+            ++changed;
+            ++total;
+            break;
+          }
+        }
+      }
+      if (changed == 0) break;
+    }
+    out.teeth += total;
+    return total;
+  };
+  remove_teeth();
   polycube_charts(s, p.min_chart_area, out);
   // 2. repair, one chart a round: the smallest offending chart takes the label of its neighbour
   // across the longest shared boundary (a merge), or, beside its opposite, the label its normals
@@ -230,12 +267,15 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
       if (out.chart[f] == worst) out.label[f] = to;
     ++out.repairs;
     polycube_charts(s, p.min_chart_area, out);
+    // merged charts can leave teeth along their new boundaries
+    if (out.valid() && remove_teeth() > 0) polycube_charts(s, p.min_chart_area, out);
   }
   if (stats) {
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats->add("charts", static_cast<double>(out.chart_label.size()));
     stats->add("corners", static_cast<double>(out.corners.size()));
     stats->add("repairs", out.repairs);
+    stats->add("teeth", static_cast<double>(out.teeth));
   }
   if (!out.valid()) return Status::error("polycube labelling: " + out.problems() + " after " + std::to_string(out.repairs) + " repairs");
   return {};

@@ -9,6 +9,7 @@
 #include "hexmag/aabb.h"
 #include "hexmag/extract_polycube.h"
 #include "hexmag/hex_topology.h"
+#include "hexmag/io.h"
 #include "hexmag/optimize.h"
 #include "hexmag/pipeline.h"
 #include "hexmag/quality.h"
@@ -76,6 +77,42 @@ TEST(PolycubeLabel, SphereWithCylinderIsValidInARotatedFrame) {
   EXPECT_TRUE(lab.valid()) << lab.problems();
   EXPECT_GE(lab.chart_label.size(), 6u);
   EXPECT_LT(worst_chart_angle(s, lab), 45.0);
+}
+
+TEST(PolycubeLabel, NoTriangleIsLeftAsATooth) {
+  // A triangle two of whose neighbours carry one other label has its three corners on that
+  // chart boundary, a line in the polycube: the labelling hands it to that label (unless a
+  // neighbour has the opposite one).  The bear's working surface has some after its repairs
+  // (two of them flattened tets in the polycube).
+  TriMesh raw;
+  ASSERT_TRUE(read_surface(test::data_dir() + "/meshes/bear.off", raw).ok());
+  SegmentParams sp;
+  Segmentation seg;
+  ASSERT_TRUE(segment_surface(raw, sp, seg).ok());
+  const TriMesh& s = seg.surface;
+  PolycubeLabeling lab;
+  ASSERT_TRUE(label_polycube(s, volume_principal_axes(s), PolycubeLabelParams{}, lab).ok());
+  EXPECT_GT(lab.teeth, 0);  // 2 measured
+  const auto ef = edge_faces_of(s.F);
+  std::vector<std::vector<int>> nbr(s.F.rows());
+  for (const auto& [e, fs] : ef)
+    if (fs.size() == 2) {
+      nbr[fs[0]].push_back(fs[1]);
+      nbr[fs[1]].push_back(fs[0]);
+    }
+  long long teeth = 0;
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+    for (int l = 0; l < 6; ++l) {
+      if (l == lab.label[f]) continue;
+      int same = 0;
+      bool opposed = false;
+      for (const int g : nbr[f]) {
+        same += lab.label[g] == l;
+        opposed = opposed || lab.label[g] == (l ^ 1);
+      }
+      teeth += same >= 2 && !opposed;
+    }
+  EXPECT_EQ(teeth, 0);
 }
 
 TEST(PolycubeLabel, InvalidLabellingsAreCounted) {

@@ -48,6 +48,7 @@ struct PolycubeLabeling {
   /// per chart: too small, beside its opposite, at a bad corner or with fewer than four corners
   std::vector<char> chart_offends;
   int repairs = 0;                  ///< charts relabelled by the repair
+  long long teeth = 0;              ///< triangles relabelled as teeth (two neighbours in one other label)
   bool valid() const { return opposite_adjacent == 0 && bad_corners == 0 && few_corner_charts == 0 && small_charts == 0; }
   /// What is wrong, e.g. "2 charts next to their opposite, 1 corner of 4 charts" ("" when valid).
   std::string problems() const;
