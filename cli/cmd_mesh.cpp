@@ -72,7 +72,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("target-hex", "N", "number of hexes aimed at", "10000")
       .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
       .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
-      .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none)", "0.3")
+      .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none); charts bounded by creases get none", "0.3")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
