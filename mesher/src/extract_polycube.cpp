@@ -147,6 +147,11 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   // the target count, a few spacings around it are tried in turn.
   const double h0 = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
   const std::vector<double> factors = p.h > 0 ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.96, 1.04, 0.92, 1.08};
+  const CornerMesh corners = tet_corners(reference);
+  std::vector<char> locked(X.rows(), 0);
+  for (Eigen::Index v = 0; v < X.rows(); ++v) locked[v] = (out.map.plane_of.row(v).array() >= 0).all();
+  Slide slide;
+  slide.tie = out.map.plane_of;
   std::vector<long long> q;
   UntangleReport u;
   int attempts = 0;
@@ -155,19 +160,10 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
     ++attempts;
     q = quantize_planes(out.map, out.h);
     X = out.map.polycube.V;
-    std::vector<char> locked(X.rows(), 0);
-    for (Eigen::Index v = 0; v < X.rows(); ++v) {
-      int tied = 0;
+    for (Eigen::Index v = 0; v < X.rows(); ++v)
       for (int k = 0; k < 3; ++k)
-        if (const int g = out.map.plane_of(v, k); g >= 0) {
-          X(v, k) = static_cast<double>(q[g]) * out.h;
-          ++tied;
-        }
-      locked[v] = tied == 3;
-    }
-    Slide slide;
-    slide.tie = out.map.plane_of;
-    u = untangle(tet_corners(reference), locked, p.deform.untangle, X, &slide);
+        if (const int g = out.map.plane_of(v, k); g >= 0) X(v, k) = static_cast<double>(q[g]) * out.h;
+    u = untangle(corners, locked, p.deform.untangle, X, &slide);
     if (u.inverted_after == 0) break;
   }
   const double h = out.h;

@@ -14,15 +14,17 @@
 namespace hexmag {
 namespace {
 
-// Undo what made hexes worse: every hex now under `floor` and under its quality at the start
-// (sj_before) gets its eight vertices back from `before`, until no such hex is left.  Each pass
+// Undo what made hexes worse: every hex now under `floor` and under its quality sj had at the
+// start gets its eight vertices back from `before`, until no such hex is left.  Each pass
 // restores at least one vertex (a hex whose eight are all restored has its old quality), so it
-// ends, at worst with `before` itself.  @return the vertices restored
-long long revert_worsened(const Eigen::VectorXd& sj_before, const Eigen::MatrixX3d& before, double floor, HexMesh& mesh) {
+// ends, at worst with `before` itself.  sj is then the quality of the mesh as left.
+// @return the vertices restored
+long long revert_worsened(const Eigen::MatrixX3d& before, double floor, HexMesh& mesh, Eigen::VectorXd& sj) {
+  const Eigen::VectorXd sj_before = sj;
   std::vector<char> restored(mesh.V.rows(), 0);
   long long n = 0;
   for (;;) {
-    const Eigen::VectorXd sj = scaled_jacobian(mesh);
+    sj = scaled_jacobian(mesh);
     bool any = false;
     for (Eigen::Index e = 0; e < mesh.H.rows(); ++e) {
       if (!(sj[e] < std::min(floor, sj_before[e]))) continue;
@@ -240,8 +242,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       const Eigen::MatrixX3d before = mesh.V;
       untangle(cm, held, p.polish, mesh.V, &slide, p.fit_weight > 0 ? &anchors : nullptr);
       project();
-      r.reverted_vertices += revert_worsened(sj, before, p.guard_quality, mesh);
-      sj = scaled_jacobian(mesh);
+      r.reverted_vertices += revert_worsened(before, p.guard_quality, mesh, sj);
       ++r.polish_rounds;
     }
   }

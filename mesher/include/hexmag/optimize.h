@@ -46,8 +46,8 @@ struct OptimizeReport {
   int slide_rounds = 0;  ///< sliding rounds kept
   int polish_rounds = 0;  ///< polishing rounds kept
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
-  long long fit_samples = 0;
-  long long reverted_vertices = 0;  ///< restored by the guard, all rounds  ///< surface samples the boundary missed, in the last round
+  long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
+  long long reverted_vertices = 0;  ///< restored by the polishing's guard, all rounds
   bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
 };
 
