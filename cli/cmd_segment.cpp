@@ -39,10 +39,10 @@ int cmd_segment(int argc, char** argv) {
   if (!s) return fail(s);
 
   std::printf("%s: %zu segments, mean feature size %.5g\n", input.c_str(), seg.segments.size(), seg.mean_feature_size);
-  std::printf("  id  faces   area        feature size  aspect  ROI  scale\n");
+  std::printf("  id  faces   area        feature size  aspect  bulge   ROI  scale\n");
   for (const auto& g : seg.segments)
-    std::printf("  %2d  %6lld  %-10.5g  %-12.5g  %-6.3g  %-3s  %.3g x %.3g x %.3g\n", g.id, g.faces, g.area,
-                g.feature_size, roi_aspect(g), g.roi ? "yes" : "no", g.scale[0], g.scale[1], g.scale[2]);
+    std::printf("  %2d  %6lld  %-10.5g  %-12.5g  %-6.3g  %-6.3f  %-3s  %.3g x %.3g x %.3g\n", g.id, g.faces, g.area,
+                g.feature_size, roi_aspect(g), g.bulge, g.roi ? "yes" : "no", g.scale[0], g.scale[1], g.scale[2]);
   std::printf("%s", format_stage_table(stages).c_str());
   if (args.has("output")) {
     const Eigen::MatrixX3i colors = segment_colors(seg);
@@ -53,7 +53,7 @@ int cmd_segment(int argc, char** argv) {
     nlohmann::json segs = nlohmann::json::array();
     for (const auto& g : seg.segments)
       segs.push_back({{"id", g.id}, {"faces", g.faces}, {"area", g.area}, {"feature_size", g.feature_size}, {"aspect", roi_aspect(g)},
-                      {"sdf_radius", g.sdf_radius},
+                      {"bulge", g.bulge}, {"sdf_radius", g.sdf_radius},
                       {"neighbors", g.neighbors}, {"roi", g.roi}, {"scale", g.scale}});
     nlohmann::json j{{"input", input},
                      {"faces", seg.surface.F.rows()},

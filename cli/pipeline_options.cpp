@@ -14,7 +14,11 @@ void declare_segment_options(Args& args) {
       .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
       .option("max-scale", "F", "cap on automatic scale factors", "4")
       .option("merge-ratio", "F", "merge neighbouring segments whose sizes differ by less", "1.6")
-      .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "1");
+      .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "1")
+      .option("min-bulge", "F",
+              "automatic ROI needs the segment's bulge (see hexmag segment; 1 a sphere, negative a bore or socket) > F; "
+              "0 leaves holes out (the pipe's bore), but anchor then keeps inverted hexes (-1: off)",
+              "-1");
 }
 
 SegmentParams read_segment_options(const Args& args) {
@@ -25,6 +29,7 @@ SegmentParams read_segment_options(const Args& args) {
   p.max_scale = args.number("max-scale", 1.0, 100.0);
   p.merge_ratio = args.number("merge-ratio", 1.0, 100.0);
   p.min_roi_aspect = args.number("min-aspect", 0.0, 1000.0);
+  p.min_roi_bulge = args.number("min-bulge", -1.0, 1.0);
   return p;
 }
 

@@ -136,12 +136,15 @@ long long split_in_plane(const Eigen::MatrixX3i& F, const Eigen::MatrixX3i& on_p
   return splits;
 }
 
-// Largest angle (degrees) of a surface triangle's normal to its label's direction.
-double misfit_degrees(const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F, const PolycubeLabeling& lab) {
+// Largest angle (degrees) of a surface triangle's normal to its label's direction, and the
+// triangles where it exceeds 90 degrees.
+double misfit_degrees(const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F, const PolycubeLabeling& lab, long long& turned) {
   double worst = 0;
+  turned = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const double c = triangle_normal(X, F, f).dot(label_direction(Eigen::Matrix3d::Identity(), lab.label[f]));
     worst = std::max(worst, std::acos(std::clamp(c, -1.0, 1.0)) * 180 / std::acos(-1.0));
+    turned += c < 0;
   }
   return worst;
 }
@@ -215,7 +218,7 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
         }
     inner += untangle(cm, {}, p.flatten, X, nullptr, &pull).inner;
   }
-  out.misfit_deg = misfit_degrees(X, F, lab);
+  out.misfit_deg = misfit_degrees(X, F, lab, out.turned_triangles);
   // 2. the exact step: every plane's coordinates to their mean, then untangled with the planes tied
   const std::vector<double> mean = plane_means(slide.tie, groups, X);
   for (Eigen::Index v = 0; v < nv; ++v)
@@ -253,6 +256,7 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
     stats->add("rounds", p.rounds);
     stats->add("split_tets", static_cast<double>(out.split_tets));
     stats->add("misfit_deg", out.misfit_deg);
+    stats->add("turned_triangles", static_cast<double>(out.turned_triangles));
     stats->add("planes", groups);
     stats->add("inverted_tets", static_cast<double>(out.inverted_tets));
     stats->add("untangle_iterations", static_cast<double>(inner));

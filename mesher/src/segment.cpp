@@ -403,6 +403,22 @@ Status segments_from_labels(Segmentation& seg) {
     sg.neighbors.assign(nb[i].begin(), nb[i].end());
     for (int j : sg.neighbors) sg.boundary_loops.push_back(boundary_chains(m, seg.face_segment, i, j, pairs));
   }
+  // bulge: sum a_f n_f.(c_f - c) / sum a_f |c_f - c| about the segment's area centroid c
+  auto face_centroid = [&](int f) -> Eigen::Vector3d {
+    return (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3;
+  };
+  std::vector<Eigen::Vector3d> centre(ns, Eigen::Vector3d::Zero());
+  for (int f = 0; f < nf; ++f) centre[seg.face_segment[f]] += triangle_area(m.V, m.F, f) * face_centroid(f);
+  for (int i = 0; i < ns; ++i) centre[i] /= std::max(1e-300, seg.segments[i].area);
+  std::vector<double> along(ns, 0), away(ns, 0);
+  for (int f = 0; f < nf; ++f) {
+    const int i = seg.face_segment[f];
+    const double a = triangle_area(m.V, m.F, f);
+    const Eigen::Vector3d d = face_centroid(f) - centre[i];
+    along[i] += a * triangle_normal(m.V, m.F, f).dot(d);
+    away[i] += a * d.norm();
+  }
+  for (int i = 0; i < ns; ++i) seg.segments[i].bulge = away[i] > 0 ? along[i] / away[i] : 0;
   return {};
 }
 
@@ -514,7 +530,7 @@ Status select_rois(const std::string& roi, const std::vector<std::string>& scale
   if (roi == "auto") {
     for (auto& g : seg.segments) {
       const double ratio = seg.mean_feature_size / std::max(1e-300, g.feature_size);
-      if (ratio >= p.min_scale && roi_aspect(g) >= p.min_roi_aspect) {
+      if (ratio >= p.min_scale && roi_aspect(g) >= p.min_roi_aspect && g.bulge > p.min_roi_bulge) {
         g.roi = true;
         const double f = std::min(ratio, p.max_scale);
         g.scale = {f, f, f};

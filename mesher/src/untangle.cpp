@@ -246,7 +246,7 @@ UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, c
   r.min_det_after = md;
   if (nc == 0 || (o.stop_when_untangled && r.inverted_before == 0)) return r;
   // eps: start where the most inverted corner still has a finite, well-scaled energy
-  double eps = md > 0 ? 1e-3 : std::sqrt(1e-12 + 0.04 * md * md);
+  double eps = md > 0 ? 1e-3 : std::min(o.max_eps, std::sqrt(1e-12 + 0.04 * md * md));
   double e_prev = Energy{cm, active, o.theta, eps, anchors}(V, nullptr);
   long long best = r.inverted_before;
   int stalled = 0;

@@ -174,3 +174,44 @@ TEST(Segment, ThinPartsBecomeRois) {
   for (const auto& g : both.segments) kept += g.roi && g.scale[0] == 1.5;
   EXPECT_EQ(kept, 1);
 }
+
+TEST(Segment, BulgeIsPositiveOnPartsAndNegativeOnHoles) {
+  // The plate's hole wall wraps round empty space; the cylinder of the sphere with cylinder and
+  // a plain sphere wrap round material.
+  Segmentation plate = run(plate_with_hole_quarter(1, 0.3, 0.1, 0.04));
+  for (Eigen::Index f = 0; f < plate.surface.F.rows(); ++f) {
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += plate.surface.V.row(plate.surface.F(f, k)) / 3;
+    plate.face_segment[f] = std::hypot(c.x(), c.y()) < 0.31 ? 1 : 0;
+  }
+  ASSERT_TRUE(segments_from_labels(plate).ok());
+  ASSERT_EQ(plate.segments.size(), 2u);
+  EXPECT_LT(plate.segments[1].bulge, -0.2);  // -0.256: a quarter of the hole
+  EXPECT_GT(plate.segments[0].bulge, 0.2);
+  const Segmentation swc = run(sphere_with_cylinder(1, 0.15, 1, 48));
+  for (const auto& g : swc.segments) EXPECT_GT(g.bulge, 0.2) << "segment " << g.id;
+  const Segmentation ball = run(uv_sphere(1, 32));
+  ASSERT_EQ(ball.segments.size(), 1u);
+  EXPECT_NEAR(ball.segments[0].bulge, 1.0, 0.01);
+}
+
+TEST(Segment, MinBulgeLeavesHolesOutOfTheAutomaticRois) {
+  // The selection rule alone: the hole wall given half the mean feature size qualifies as an
+  // automatic ROI until a bulge threshold of 0 leaves it out.
+  Segmentation plate = run(plate_with_hole_quarter(1, 0.3, 0.1, 0.04));
+  for (Eigen::Index f = 0; f < plate.surface.F.rows(); ++f) {
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += plate.surface.V.row(plate.surface.F(f, k)) / 3;
+    plate.face_segment[f] = std::hypot(c.x(), c.y()) < 0.31 ? 1 : 0;
+  }
+  ASSERT_TRUE(segments_from_labels(plate).ok());
+  plate.segments[1].feature_size = 0.5 * plate.mean_feature_size;
+  plate.segments[0].feature_size = plate.mean_feature_size;
+  SegmentParams p;
+  p.min_roi_aspect = 0;
+  ASSERT_TRUE(select_rois("auto", {}, p, plate).ok());
+  ASSERT_TRUE(plate.segments[1].roi) << "without the bulge test the hole is an ROI";
+  p.min_roi_bulge = 0;
+  ASSERT_TRUE(select_rois("auto", {}, p, plate).ok());
+  EXPECT_FALSE(plate.segments[1].roi);
+}

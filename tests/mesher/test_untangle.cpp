@@ -118,3 +118,27 @@ TEST(Untangle, AnchorsPullTowardsTheirTargetsMoreAsTheWeightGrows) {
   }
   EXPECT_LT(prev, 1e-3) << "a huge weight puts the vertex on its target";
 }
+
+TEST(Untangle, CappedEpsKeepsTheVolumeWhenOneVertexIsFarInverted) {
+  // A free mesh (nothing locked, as in the polycube's exact step) with one interior vertex
+  // thrown far out through the surface: its tets are inverted by tens of their volume.  Started
+  // at 0.2 |min det|, eps makes the barrier so soft that the whole mesh shrinks; capped, the
+  // untangled mesh keeps its volume (0.999998 of it).
+  const TriMesh s = uv_sphere(1.0, 16);
+  TetMesh t;
+  TetParams tp;
+  tp.max_volume_rel = 1e-3;
+  ASSERT_TRUE(tetrahedralize(s, tp, t).ok());
+  const Eigen::Index far = s.V.rows() + 3;
+  ASSERT_LT(far, t.V.rows());
+  const double volume = tet_volumes(t).sum();
+  Eigen::MatrixX3d V = t.V;
+  V.row(far) = -4.0 * V.row(far).normalized();
+  const CornerMesh cm = tet_corners(t);
+  ASSERT_LT(corner_determinants(cm, V).minCoeff(), -5.0);
+  UntangleOptions o = shape_options(0.5, 20, 300);
+  o.max_eps = 0.3;
+  const UntangleReport r = untangle(cm, {}, o, V);
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_NEAR(tet_volumes(TetMesh{V, t.T}).sum() / volume, 1.0, 0.01);  // uncapped: 0, 261 tets inverted
+}

@@ -85,7 +85,11 @@ struct PolycubeDeformParams {
   double flatten_weight = 1.0;  ///< per surface vertex, relative to the shape energy of the volume
   double growth = 2.5;
   UntangleOptions flatten = shape_options(0.5, 3, 100);  ///< each round's minimization
-  UntangleOptions untangle = shape_options(0.5, 20, 300);  ///< the exact step's
+  UntangleOptions untangle = [] {
+    UntangleOptions o = shape_options(0.5, 20, 300);
+    o.max_eps = 0.3;
+    return o;
+  }();  ///< the exact step's and the quantization's
 };
 
 struct PolycubeMap {
@@ -104,6 +108,9 @@ struct PolycubeMap {
   long long inverted_tets = 0;
   double plane_error = 0;            ///< largest distance of a chart's vertex from its plane
   double misfit_deg = 0;             ///< largest angle of a triangle to its label after the rounds
+  /// Triangles whose normal points away from their label's direction after the rounds (more
+  /// than 90 degrees: the labelling asks the flattening for something it cannot do there).
+  long long turned_triangles = 0;
 };
 
 /// @param[in] tets              the volume (its first surface_vertices vertices are the surface's)

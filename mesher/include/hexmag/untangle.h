@@ -8,6 +8,7 @@
 /// is finite for inverted corners while eps > 0; minimizing it by L-BFGS while eps shrinks
 /// drives every det J positive, then improves the shapes (the first term is the Winslow/
 /// conformal distortion, scale-free; the second keeps volumes).
+#include <limits>
 #include <vector>
 
 #include "hexmag/types.h"
@@ -47,6 +48,10 @@ struct UntangleOptions {
   /// Stop as soon as every det J > 0 (untangling only); otherwise go on while the energy falls
   /// by more than 1e-4 relative per outer iteration (shape optimization too).
   bool stop_when_untangled = true;
+  /// Cap on the first eps.  Garanzha et al. start it at 0.2 |most negative det|; where one sliver
+  /// is far inverted that makes the barrier so soft that the volume term (det^2 + 1) / chi is
+  /// least near det 0 and every tet shrinks.
+  double max_eps = std::numeric_limits<double>::infinity();
 };
 
 /// Options that go on improving the shapes after untangling, with the volume weight theta and
