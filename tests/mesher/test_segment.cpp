@@ -21,6 +21,18 @@ Segmentation run(const TriMesh& in, SegmentParams p = {}) {
   return seg;
 }
 
+// The quarter plate with a hole, segmented into its hole wall (segment 1) and the rest (0).
+Segmentation plate_hole_and_rest() {
+  Segmentation plate = run(plate_with_hole_quarter(1, 0.3, 0.1, 0.04));
+  for (Eigen::Index f = 0; f < plate.surface.F.rows(); ++f) {
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += plate.surface.V.row(plate.surface.F(f, k)) / 3;
+    plate.face_segment[f] = std::hypot(c.x(), c.y()) < 0.31 ? 1 : 0;
+  }
+  EXPECT_TRUE(segments_from_labels(plate).ok());
+  return plate;
+}
+
 int roi_count(const Segmentation& s) {
   int n = 0;
   for (const auto& g : s.segments) n += g.roi;
@@ -178,13 +190,7 @@ TEST(Segment, ThinPartsBecomeRois) {
 TEST(Segment, BulgeIsPositiveOnPartsAndNegativeOnHoles) {
   // The plate's hole wall wraps round empty space; the cylinder of the sphere with cylinder and
   // a plain sphere wrap round material.
-  Segmentation plate = run(plate_with_hole_quarter(1, 0.3, 0.1, 0.04));
-  for (Eigen::Index f = 0; f < plate.surface.F.rows(); ++f) {
-    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
-    for (int k = 0; k < 3; ++k) c += plate.surface.V.row(plate.surface.F(f, k)) / 3;
-    plate.face_segment[f] = std::hypot(c.x(), c.y()) < 0.31 ? 1 : 0;
-  }
-  ASSERT_TRUE(segments_from_labels(plate).ok());
+  Segmentation plate = plate_hole_and_rest();
   ASSERT_EQ(plate.segments.size(), 2u);
   EXPECT_LT(plate.segments[1].bulge, -0.2);  // -0.256: a quarter of the hole
   EXPECT_GT(plate.segments[0].bulge, 0.2);
@@ -198,13 +204,7 @@ TEST(Segment, BulgeIsPositiveOnPartsAndNegativeOnHoles) {
 TEST(Segment, MinBulgeLeavesHolesOutOfTheAutomaticRois) {
   // The selection rule alone: the hole wall given half the mean feature size qualifies as an
   // automatic ROI until a bulge threshold of 0 leaves it out.
-  Segmentation plate = run(plate_with_hole_quarter(1, 0.3, 0.1, 0.04));
-  for (Eigen::Index f = 0; f < plate.surface.F.rows(); ++f) {
-    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
-    for (int k = 0; k < 3; ++k) c += plate.surface.V.row(plate.surface.F(f, k)) / 3;
-    plate.face_segment[f] = std::hypot(c.x(), c.y()) < 0.31 ? 1 : 0;
-  }
-  ASSERT_TRUE(segments_from_labels(plate).ok());
+  Segmentation plate = plate_hole_and_rest();
   plate.segments[1].feature_size = 0.5 * plate.mean_feature_size;
   plate.segments[0].feature_size = plate.mean_feature_size;
   SegmentParams p;
