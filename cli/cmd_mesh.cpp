@@ -73,6 +73,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
       .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
       .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none); charts bounded by creases get none", "0.3")
+      .option("polycube-compactness", "F",
+              "with --extractor polycube: cost of chart boundaries against normal misfit in the labelling's graph cut (bunny00 --roi none: 7 tets left inverted by the deformation at 0.7, 228 at 1; see bench/README.md)",
+              "1")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
@@ -100,6 +103,7 @@ int cmd_mesh(int argc, char** argv) {
     throw UsageError("--extractor: 'grid' or 'polycube' expected, not '" + extractor + "'");
   if (args.has("polycube") && extractor != "polycube") throw UsageError("--polycube needs --extractor polycube");
   const double polycube_padding = args.number("polycube-padding", 0.0, 0.49);
+  const double polycube_compactness = args.number("polycube-compactness", 0.0, 1000.0);
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);
@@ -156,6 +160,7 @@ int cmd_mesh(int argc, char** argv) {
   pp.extractor = extractor;
   pp.polycube.principal_axes = gp.principal_axes;
   pp.polycube.padding = polycube_padding;
+  pp.polycube.label.compactness = polycube_compactness;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
