@@ -530,7 +530,8 @@ Status select_rois(const std::string& roi, const std::vector<std::string>& scale
   if (roi == "auto") {
     for (auto& g : seg.segments) {
       const double ratio = seg.mean_feature_size / std::max(1e-300, g.feature_size);
-      if (ratio >= p.min_scale && roi_aspect(g) >= p.min_roi_aspect && g.bulge > p.min_roi_bulge) {
+      if (ratio >= p.min_scale && roi_aspect(g) >= p.min_roi_aspect &&
+          (p.min_roi_bulge <= -1 || g.bulge > p.min_roi_bulge)) {
         g.roi = true;
         const double f = std::min(ratio, p.max_scale);
         g.scale = {f, f, f};
