@@ -20,6 +20,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+Eigen::Vector3d face_centre(const TriMesh& m, Eigen::Index f) {
+  return ((m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))) / 3).transpose();
+}
+
 int find_root(std::vector<int>& p, int x) {
   while (p[x] != x) x = p[x] = p[p[x]];
   return x;
@@ -303,9 +307,7 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     double mean_len = 0;
     std::vector<double> lens;
     auto normal = [&](int f) { return triangle_normal(m.V, m.F, f); };
-    auto centre = [&](int f) {
-      return Eigen::Vector3d(((m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))) / 3).transpose());
-    };
+    auto centre = [&](int f) { return face_centre(m, f); };
     for (const auto& pr : pairs) {
       int shared_v[2], k = 0;
       for (int i = 0; i < 3 && k < 2; ++i)
@@ -404,19 +406,19 @@ Status segments_from_labels(Segmentation& seg) {
     for (int j : sg.neighbors) sg.boundary_loops.push_back(boundary_chains(m, seg.face_segment, i, j, pairs));
   }
   // bulge: sum a_f n_f.(c_f - c) / sum a_f |c_f - c| about the segment's area centroid c
-  auto face_centroid = [&](int f) -> Eigen::Vector3d {
-    return (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3;
-  };
   std::vector<Eigen::Vector3d> centre(ns, Eigen::Vector3d::Zero());
-  for (int f = 0; f < nf; ++f) centre[seg.face_segment[f]] += triangle_area(m.V, m.F, f) * face_centroid(f);
+  std::vector<double> area(nf);
+  for (int f = 0; f < nf; ++f) {
+    area[f] = triangle_area(m.V, m.F, f);
+    centre[seg.face_segment[f]] += area[f] * face_centre(m, f);
+  }
   for (int i = 0; i < ns; ++i) centre[i] /= std::max(1e-300, seg.segments[i].area);
   std::vector<double> along(ns, 0), away(ns, 0);
   for (int f = 0; f < nf; ++f) {
     const int i = seg.face_segment[f];
-    const double a = triangle_area(m.V, m.F, f);
-    const Eigen::Vector3d d = face_centroid(f) - centre[i];
-    along[i] += a * triangle_normal(m.V, m.F, f).dot(d);
-    away[i] += a * d.norm();
+    const Eigen::Vector3d d = face_centre(m, f) - centre[i];
+    along[i] += area[f] * triangle_normal(m.V, m.F, f).dot(d);
+    away[i] += area[f] * d.norm();
   }
   for (int i = 0; i < ns; ++i) seg.segments[i].bulge = away[i] > 0 ? along[i] / away[i] : 0;
   return {};
