@@ -196,7 +196,24 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
   // work in the frame's coordinates, where label l is the axis l / 2
   Eigen::MatrixX3d X = volume.V * lab.frame;
   const TetMesh reference{X, volume.T};
-  const CornerMesh cm = tet_corners(reference);
+  CornerMesh cm = tet_corners(reference);
+  const Eigen::Index tet_count = cm.corners.rows();
+  misfit_degrees(X, F, lab, out.turned_labels);
+  if (p.orient_weight > 0) {
+    // Each surface triangle also as a prism towards its label's direction (untangle.h), as deep
+    // as the mean surface edge: its barrier keeps the triangle from turning away from its label
+    // during the rounds, and turns round those labelled so (a repair's merge labels some of a
+    // chart's triangles more than 90 degrees from their normals: bunny00 340 of 9,500).  The
+    // exact step would have to turn them over in their plane; without the prisms bunny00 kept
+    // 272 turned and 231 tets inverted, with them none turned and 5 tets.
+    Eigen::MatrixX3d dir(nf, 3);
+    double depth = 0;
+    for (Eigen::Index f = 0; f < nf; ++f) {
+      dir.row(f) = label_direction(Eigen::Matrix3d::Identity(), lab.label[f]).transpose();
+      for (int k = 0; k < 3; ++k) depth += (X.row(F(f, k)) - X.row(F(f, (k + 1) % 3))).norm() / static_cast<double>(3 * nf);
+    }
+    add_prism_corners(X, F, dir, depth, p.orient_weight, cm);
+  }
   // 1. flattening rounds: each surface vertex pulled towards its planes through their present
   // mean coordinates, the pull (relative to the volume's shape energy, about 3 per unit volume
   // at rest) growing round by round; the energy's barrier keeps every tet positive
@@ -226,7 +243,7 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
       if (slide.tie(v, k) >= 0) X(v, k) = mean[slide.tie(v, k)];
   const UntangleReport u = untangle(cm, {}, p.untangle, X, &slide);
   inner += u.inner;
-  out.inverted_tets = u.inverted_after;
+  out.inverted_tets = (corner_determinants(cm, X).head(tet_count).array() <= 0).count();  // tets, not prisms
   std::vector<double> plane(groups, 0);
   std::vector<char> seen(groups, 0);
   for (Eigen::Index v = 0; v < nv; ++v)
@@ -256,6 +273,7 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
     stats->add("rounds", p.rounds);
     stats->add("split_tets", static_cast<double>(out.split_tets));
     stats->add("misfit_deg", out.misfit_deg);
+    stats->add("turned_labels", static_cast<double>(out.turned_labels));
     stats->add("turned_triangles", static_cast<double>(out.turned_triangles));
     stats->add("planes", groups);
     stats->add("inverted_tets", static_cast<double>(out.inverted_tets));

@@ -49,11 +49,37 @@ CornerMesh hex_corners(const HexMesh& m, const Eigen::VectorXd& h) {
   return cm;
 }
 
+void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i& F, const Eigen::MatrixX3d& direction,
+                       double depth, double weight, CornerMesh& cm) {
+  const Eigen::Index n0 = cm.corners.rows(), nf = F.rows();
+  if (cm.fixed_edge.rows() != n0) cm.fixed_edge = Eigen::MatrixX3d::Zero(n0, 3);
+  cm.corners.conservativeResize(n0 + nf, 4);
+  cm.fixed_edge.conservativeResize(n0 + nf, 3);
+  cm.weight.conservativeResize(n0 + nf);
+  cm.element.conservativeResize(n0 + nf);
+  cm.inverse_reference.resize(static_cast<size_t>(n0 + nf));
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Index c = n0 + f;
+    cm.corners.row(c) << F(f, 0), F(f, 1), F(f, 2), -1;
+    cm.fixed_edge.row(c) = depth * direction.row(f);
+    Eigen::Matrix3d W;
+    W.col(0) = (reference.row(F(f, 1)) - reference.row(F(f, 0))).transpose();
+    W.col(1) = (reference.row(F(f, 2)) - reference.row(F(f, 0))).transpose();
+    const Eigen::Vector3d n = W.col(0).cross(W.col(1));
+    W.col(2) = depth * n.normalized();
+    cm.inverse_reference[static_cast<size_t>(c)] = W.inverse();
+    cm.weight[c] = weight * 0.5 * n.norm() * depth;
+    cm.element[c] = -1;
+  }
+}
+
 namespace {
 
 Eigen::Matrix3d edge_matrix(const CornerMesh& cm, const Eigen::MatrixX3d& V, Eigen::Index c) {
   Eigen::Matrix3d E;
-  for (int k = 0; k < 3; ++k) E.col(k) = (V.row(cm.corners(c, k + 1)) - V.row(cm.corners(c, 0))).transpose();
+  for (int k = 0; k < 3; ++k)
+    if (cm.corners(c, k + 1) < 0) E.col(k) = cm.fixed_edge.row(c).transpose();
+    else E.col(k) = (V.row(cm.corners(c, k + 1)) - V.row(cm.corners(c, 0))).transpose();
   return E;
 }
 
@@ -104,6 +130,7 @@ struct Energy {
       for (Eigen::Index c = 0; c < nc; ++c) {
         if (!active[c]) continue;
         for (int k = 0; k < 3; ++k) {
+          if (cm.corners(c, k + 1) < 0) continue;  // a fixed edge
           grad->row(cm.corners(c, k + 1)) += dEc[c].col(k).transpose();
           grad->row(cm.corners(c, 0)) -= dEc[c].col(k).transpose();
         }
@@ -232,7 +259,7 @@ UntangleReport untangle(const CornerMesh& cm, const std::vector<char>& locked, c
   if (!locked.empty())
     for (Eigen::Index c = 0; c < nc; ++c) {
       bool all = true;
-      for (int k = 0; k < 4; ++k) all = all && locked[cm.corners(c, k)];
+      for (int k = 0; k < 4; ++k) all = all && (cm.corners(c, k) < 0 || locked[cm.corners(c, k)]);
       active[c] = !all;
     }
   auto min_det = [&](long long* inverted) {

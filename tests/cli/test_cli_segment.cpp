@@ -172,3 +172,20 @@ TEST(CliPolycube, PublicModelsGetValidLabellings) {
   EXPECT_EQ(missing.code, 1);
   EXPECT_NE(missing.err.find("/nonexistent.off"), std::string::npos) << missing.err;
 }
+
+// The repairs' merges label some of bunny00's triangles more than 90 degrees from their normals
+// (340 of 9,500).  The prisms over the surface triangles turn every one of them round during
+// the flattening; without the prisms 272 stayed turned and the exact step left 231 tets
+// inverted.  The deformation still fails, by a few tets (5 on this machine): a near miss.
+TEST(CliPolycube, Bunny00FlattensWithNoTurnedTriangle) {
+  const CliRun c = run("polycube " + model("bunny00") + " --polycube " + test::tmp_path("bunny00_cube.ply"));
+  EXPECT_NE(c.out.find("turned_triangles 0,"), std::string::npos) << c.out;
+  const size_t at = c.out.find("inverted_tets ");
+  ASSERT_NE(at, std::string::npos) << c.out;
+  const long long inverted = std::stoll(c.out.substr(at + 14));
+  EXPECT_LT(inverted, 20) << c.out;
+  if (inverted > 0) {
+    EXPECT_EQ(c.code, 1) << "a deformation with inverted tets is no success";
+    EXPECT_NE(c.err.find("tets stay inverted"), std::string::npos) << c.err;
+  }
+}

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "hexmag/quality.h"
 #include "hexmag/shapes.h"
 #include "hexmag/tetrahedralize.h"
@@ -141,4 +143,27 @@ TEST(Untangle, CappedEpsKeepsTheVolumeWhenOneVertexIsFarInverted) {
   const UntangleReport r = untangle(cm, {}, o, V);
   EXPECT_EQ(r.inverted_after, 0);
   EXPECT_NEAR(tet_volumes(TetMesh{V, t.T}).sum() / volume, 1.0, 0.01);  // uncapped: 0, 261 tets inverted
+}
+
+TEST(Untangle, PrismCornerTurnsATriangleBackToItsDirection) {
+  // One free triangle whose prism points to +z: its det has the sign of the triangle's normal
+  // along z, and the untangler turns a flipped triangle back (no tet holds it).
+  const Eigen::MatrixX3d ref = (Eigen::MatrixX3d(3, 3) << 0, 0, 0, 1, 0, 0, 0, 1, 0).finished();
+  const Eigen::MatrixX3i F = (Eigen::MatrixX3i(1, 3) << 0, 1, 2).finished();
+  const Eigen::MatrixX3d up = (Eigen::MatrixX3d(1, 3) << 0, 0, 1).finished();
+  CornerMesh cm;
+  add_prism_corners(ref, F, up, 0.5, 1.0, cm);
+  ASSERT_EQ(cm.corners.rows(), 1);
+  EXPECT_NEAR(corner_determinants(cm, ref)[0], 1.0, 1e-12) << "the reference itself: J = I";
+  EXPECT_NEAR(cm.weight[0], 0.5 * 0.5, 1e-12) << "area times depth";
+  Eigen::MatrixX3d V = ref;
+  V.row(1) << -1, 0.2, 0.3;  // flipped: the normal now points to -z
+  EXPECT_LT(corner_determinants(cm, V)[0], 0);
+  std::vector<char> locked = {1, 0, 0};
+  const UntangleReport r = untangle(cm, locked, shape_options(0.5, 20, 200), V);
+  EXPECT_EQ(r.inverted_before, 1);
+  EXPECT_EQ(r.inverted_after, 0);
+  const Eigen::Vector3d n = (V.row(1) - V.row(0)).cross(V.row(2) - V.row(0)).transpose().normalized();
+  EXPECT_GT(n.z(), 0.99) << "the shape energy lays the triangle across its direction";
+  EXPECT_NEAR((V.row(1) - V.row(0)).norm(), 1.0, 0.05) << "with its reference shape";
 }

@@ -76,7 +76,8 @@ Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, cons
 /// by a pull that grows each round, against the foldover-free energy of the tets relative to
 /// their original shape (untangle.h; it starts untangled, and its barrier keeps it so); then the
 /// exact step: every plane's vertices get one coordinate, tied so that they move as one, and the
-/// same energy removes what the snap inverted.  (Gregson et al. 2011's rotation rounds with
+/// same energy removes what the snap inverted.  Every surface triangle also enters the energy
+/// as a prism towards its label's direction, whose barrier keeps it from turning away.  (Gregson et al. 2011's rotation rounds with
 /// Poisson solves, tried first, folded thousands of tets where a chart lies far from its label:
 /// bunny00 9,694 inverted against 739, the remeshed sphere with cylinder 9,120 against 0.)
 /// Interior edges and triangles whose corners all lie on one plane are first split.
@@ -90,6 +91,9 @@ struct PolycubeDeformParams {
     o.max_eps = 0.3;
     return o;
   }();  ///< the exact step's and the quantization's
+  /// Weight of the prisms over the surface triangles towards their labels, relative to the
+  /// tets at the surface (0: none): their barrier keeps triangles from turning away.
+  double orient_weight = 1.0;
 };
 
 struct PolycubeMap {
@@ -108,8 +112,9 @@ struct PolycubeMap {
   long long inverted_tets = 0;
   double plane_error = 0;            ///< largest distance of a chart's vertex from its plane
   double misfit_deg = 0;             ///< largest angle of a triangle to its label after the rounds
-  /// Triangles whose normal points away from their label's direction after the rounds (more
-  /// than 90 degrees: the labelling asks the flattening for something it cannot do there).
+  /// Triangles labelled more than 90 degrees from their normals (before the rounds), and those
+  /// whose normal still points away from their label's direction after the rounds.
+  long long turned_labels = 0;
   long long turned_triangles = 0;
 };
 

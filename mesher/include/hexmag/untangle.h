@@ -22,7 +22,21 @@ struct CornerMesh {
   std::vector<Eigen::Matrix3d> inverse_reference;  ///< #C inverse reference edge matrices
   Eigen::VectorXd weight;                          ///< #C weights (reference volumes)
   Eigen::VectorXi element;                         ///< #C element of each corner
+  /// Empty, or #C x 3: a corner whose last vertex is -1 takes this row as its third edge, so
+  /// that its det is that of a prism over the triangle (v0, v1, v2): positive while the
+  /// triangle faces the row's side (the polycube's charts, polycube.h).
+  Eigen::MatrixX3d fixed_edge;
 };
+
+/// Append one prism corner per triangle of F to `cm`: edges v1 - v0, v2 - v0 and the fixed
+/// direction[f] * depth, its reference the triangle in `reference` with its unit normal * depth,
+/// weighted by the triangle's area * depth * weight.  Its det is positive while the triangle's
+/// normal points to direction[f]'s side, and its energy least when the triangle lies across
+/// direction[f] with its reference shape.
+/// @param[in] F          #F x 3 triangles, outward
+/// @param[in] direction  #F x 3 unit vectors
+void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i& F, const Eigen::MatrixX3d& direction,
+                       double depth, double weight, CornerMesh& cm);
 
 /// One corner per tet, the reference being the tet itself in `reference`: J is the deformation
 /// gradient of the map from reference to the positions being optimized.
