@@ -51,24 +51,33 @@ CornerMesh hex_corners(const HexMesh& m, const Eigen::VectorXd& h) {
 
 void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i& F, const Eigen::MatrixX3d& direction,
                        double depth, double weight, CornerMesh& cm) {
-  const Eigen::Index n0 = cm.corners.rows(), nf = F.rows();
+  const Eigen::Index n0 = cm.corners.rows();
+  std::vector<Eigen::Index> faces;  // those with an area (a flat reference has no inverse)
+  std::vector<Eigen::Matrix3d> W;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    Eigen::Matrix3d w;
+    w.col(0) = (reference.row(F(f, 1)) - reference.row(F(f, 0))).transpose();
+    w.col(1) = (reference.row(F(f, 2)) - reference.row(F(f, 0))).transpose();
+    const Eigen::Vector3d n = w.col(0).cross(w.col(1));
+    if (!(n.norm() > 0)) continue;
+    w.col(2) = depth * n.normalized();
+    faces.push_back(f);
+    W.push_back(w);
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(faces.size());
   if (cm.fixed_edge.rows() != n0) cm.fixed_edge = Eigen::MatrixX3d::Zero(n0, 3);
-  cm.corners.conservativeResize(n0 + nf, 4);
-  cm.fixed_edge.conservativeResize(n0 + nf, 3);
-  cm.weight.conservativeResize(n0 + nf);
-  cm.element.conservativeResize(n0 + nf);
-  cm.inverse_reference.resize(static_cast<size_t>(n0 + nf));
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    const Eigen::Index c = n0 + f;
+  cm.corners.conservativeResize(n0 + n, 4);
+  cm.fixed_edge.conservativeResize(n0 + n, 3);
+  cm.weight.conservativeResize(n0 + n);
+  cm.element.conservativeResize(n0 + n);
+  cm.inverse_reference.resize(static_cast<size_t>(n0 + n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index c = n0 + i, f = faces[static_cast<size_t>(i)];
+    const Eigen::Matrix3d& w = W[static_cast<size_t>(i)];
     cm.corners.row(c) << F(f, 0), F(f, 1), F(f, 2), -1;
     cm.fixed_edge.row(c) = depth * direction.row(f);
-    Eigen::Matrix3d W;
-    W.col(0) = (reference.row(F(f, 1)) - reference.row(F(f, 0))).transpose();
-    W.col(1) = (reference.row(F(f, 2)) - reference.row(F(f, 0))).transpose();
-    const Eigen::Vector3d n = W.col(0).cross(W.col(1));
-    W.col(2) = depth * n.normalized();
-    cm.inverse_reference[static_cast<size_t>(c)] = W.inverse();
-    cm.weight[c] = weight * 0.5 * n.norm() * depth;
+    cm.inverse_reference[static_cast<size_t>(c)] = w.inverse();
+    cm.weight[c] = weight * 0.5 * w.col(0).cross(w.col(1)).norm() * depth;
     cm.element[c] = -1;
   }
 }

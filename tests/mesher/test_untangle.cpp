@@ -165,5 +165,9 @@ TEST(Untangle, PrismCornerTurnsATriangleBackToItsDirection) {
   EXPECT_EQ(r.inverted_after, 0);
   const Eigen::Vector3d n = (V.row(1) - V.row(0)).cross(V.row(2) - V.row(0)).transpose().normalized();
   EXPECT_GT(n.z(), 0.99) << "the shape energy lays the triangle across its direction";
+  Eigen::MatrixX3d flat = ref;
+  flat.row(2) = flat.row(1);
+  add_prism_corners(flat, F, up, 0.5, 1.0, cm);
+  EXPECT_EQ(cm.corners.rows(), 1) << "a triangle of zero area gets no prism (its reference has no inverse)";
   EXPECT_NEAR((V.row(1) - V.row(0)).norm(), 1.0, 0.05) << "with its reference shape";
 }

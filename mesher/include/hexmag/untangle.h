@@ -30,9 +30,10 @@ struct CornerMesh {
 
 /// Append one prism corner per triangle of F to `cm`: edges v1 - v0, v2 - v0 and the fixed
 /// direction[f] * depth, its reference the triangle in `reference` with its unit normal * depth,
-/// weighted by the triangle's area * depth * weight.  Its det is positive while the triangle's
-/// normal points to direction[f]'s side, and its energy least when the triangle lies across
-/// direction[f] with its reference shape.
+/// weighted by the triangle's area * depth * weight (a triangle of zero area gets none: its
+/// reference has no inverse).  Its det is positive while the triangle's normal points to
+/// direction[f]'s side, and its energy least when the triangle lies across direction[f] with its
+/// reference shape.
 /// @param[in] F          #F x 3 triangles, outward
 /// @param[in] direction  #F x 3 unit vectors
 void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i& F, const Eigen::MatrixX3d& direction,
