@@ -307,7 +307,6 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     double mean_len = 0;
     std::vector<double> lens;
     auto normal = [&](int f) { return triangle_normal(m.V, m.F, f); };
-    auto centre = [&](int f) { return face_centre(m, f); };
     for (const auto& pr : pairs) {
       int shared_v[2], k = 0;
       for (int i = 0; i < 3 && k < 2; ++i)
@@ -320,7 +319,7 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     for (size_t e = 0; e < pairs.size(); ++e) {
       const int f = pairs[e][0], g = pairs[e][1];
       const Eigen::Vector3d nf_ = normal(f), ng = normal(g);
-      const bool concave = (centre(g) - centre(f)).dot(nf_) > 0;
+      const bool concave = (face_centre(m, g) - face_centre(m, f)).dot(nf_) > 0;
       const double w = concave ? 0.5 * (1 + nf_.dot(ng)) : 1.0;
       edges.emplace_back(static_cast<std::size_t>(f), static_cast<std::size_t>(g));
       ecost.push_back(p.smoothing * lens[e] / mean_len * std::max(w, 0.05));

@@ -54,6 +54,7 @@ void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i
   const Eigen::Index n0 = cm.corners.rows();
   std::vector<Eigen::Index> faces;  // those with an area (a flat reference has no inverse)
   std::vector<Eigen::Matrix3d> W;
+  std::vector<double> area;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     Eigen::Matrix3d w;
     w.col(0) = (reference.row(F(f, 1)) - reference.row(F(f, 0))).transpose();
@@ -63,6 +64,7 @@ void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i
     w.col(2) = depth * n.normalized();
     faces.push_back(f);
     W.push_back(w);
+    area.push_back(0.5 * n.norm());
   }
   const Eigen::Index n = static_cast<Eigen::Index>(faces.size());
   if (cm.fixed_edge.rows() != n0) cm.fixed_edge = Eigen::MatrixX3d::Zero(n0, 3);
@@ -77,7 +79,7 @@ void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i
     cm.corners.row(c) << F(f, 0), F(f, 1), F(f, 2), -1;
     cm.fixed_edge.row(c) = depth * direction.row(f);
     cm.inverse_reference[static_cast<size_t>(c)] = w.inverse();
-    cm.weight[c] = weight * 0.5 * w.col(0).cross(w.col(1)).norm() * depth;
+    cm.weight[c] = weight * area[static_cast<size_t>(i)] * depth;
     cm.element[c] = -1;
   }
 }

@@ -77,9 +77,10 @@ Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, cons
 /// their original shape (untangle.h; it starts untangled, and its barrier keeps it so); then the
 /// exact step: every plane's vertices get one coordinate, tied so that they move as one, and the
 /// same energy removes what the snap inverted.  Every surface triangle also enters the energy
-/// as a prism towards its label's direction, whose barrier keeps it from turning away.  (Gregson et al. 2011's rotation rounds with
-/// Poisson solves, tried first, folded thousands of tets where a chart lies far from its label:
-/// bunny00 9,694 inverted against 739, the remeshed sphere with cylinder 9,120 against 0.)
+/// as a prism towards its label's direction, whose barrier keeps it from turning away.
+/// (Gregson et al. 2011's rotation rounds with Poisson solves, tried first, folded thousands of
+/// tets where a chart lies far from its label: bunny00 9,694 inverted against 739, the remeshed
+/// sphere with cylinder 9,120 against 0.)
 /// Interior edges and triangles whose corners all lie on one plane are first split.
 struct PolycubeDeformParams {
   int rounds = 14;             ///< pulls of weight flatten_weight * growth^round

@@ -40,11 +40,11 @@ struct SegmentParams {
   /// thick part (a 2 x 1.5 x 1 box's corners: 0.31 to 0.63) or a bump of a few dozen faces
   /// (elephant: 0.67 to 0.76), whose medial balls shrink too.
   double min_roi_aspect = 1.0;
-  /// Automatic ROI also needs Segment::bulge > this; -1 or less (the default) is no test.  0 keeps the surfaces
-  /// of holes out: a magnified bore (pipe: bulge -0.69) widens the hole and thins the wall round
-  /// it (its box's tets lose 30% of their volume at 1.44x) instead of enlarging any material.
-  /// But on anchor, whose two sockets (-0.54, -0.28) it leaves out, the grid mesh then keeps 6
-  /// inverted hexes (bench/README.md), so it stays off.
+  /// Automatic ROI also needs Segment::bulge > this; -1 or less (the default) is no test.  0
+  /// keeps the surfaces of holes out: a magnified bore (pipe: bulge -0.69) widens the hole and
+  /// thins the wall round it (its box's tets lose 30% of their volume at 1.44x) instead of
+  /// enlarging any material.  But on anchor, whose two sockets (-0.54, -0.28) it leaves out, the
+  /// grid mesh then keeps 6 inverted hexes (bench/README.md), so it stays off.
   double min_roi_bulge = -1.0;
   /// Also compute the ray-cast shape diameter (Shapira et al. 2008) per face, as an independent
   /// measure of thickness for each segment (Segment::sdf_radius).

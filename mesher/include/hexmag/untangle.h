@@ -21,7 +21,7 @@ struct CornerMesh {
   Eigen::MatrixX4i corners;                       ///< #C x 4 vertex indices
   std::vector<Eigen::Matrix3d> inverse_reference;  ///< #C inverse reference edge matrices
   Eigen::VectorXd weight;                          ///< #C weights (reference volumes)
-  Eigen::VectorXi element;                         ///< #C element of each corner
+  Eigen::VectorXi element;                         ///< #C element of each corner (-1: a prism)
   /// Empty, or #C x 3: a corner whose last vertex is -1 takes this row as its third edge, so
   /// that its det is that of a prism over the triangle (v0, v1, v2): positive while the
   /// triangle faces the row's side (the polycube's charts, polycube.h).
