@@ -171,8 +171,8 @@ int cmd_mesh(int argc, char** argv) {
   const TriMesh& deformed_surface = res.deformed_surface;
   if (!(s = write_hex_mesh(stem + ".magnified.vtu", gm.mesh))) return fail(s);
   if (args.has("polycube") && res.polycube.map.polycube.V.rows() > 0) {
-    const TriMesh cube{res.polycube.map.polycube.V.topRows(vm.surface_vertices), deformed_surface.F};
-    const Eigen::MatrixX3i colours = polycube_label_colours(res.polycube.labeling);
+    const TriMesh cube = polycube_surface(res.polycube.map);
+    const Eigen::MatrixX3i colours = polycube_label_colours(res.polycube.map.face_label);
     if (!(s = write_surface(args.str("polycube"), cube, &colours))) return fail(s);
   }
   // 7. measure

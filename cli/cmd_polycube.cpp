@@ -58,7 +58,7 @@ int cmd_polycube(int argc, char** argv) {
               lab.chart_label.size(), per_label[0], per_label[1], per_label[2], per_label[3], per_label[4], per_label[5],
               lab.corners.size(), lab.repairs, lab.valid() ? "a valid polycube labelling" : lab.problems().c_str());
   std::printf("%s", format_stage_table(stages).c_str());
-  const Eigen::MatrixX3i colours = polycube_label_colours(lab);
+  const Eigen::MatrixX3i colours = polycube_label_colours(lab.label);
   if (args.has("output"))
     if (const Status s = write_surface(args.str("output"), seg.surface, &colours); !s) return fail(s);
   if (!ls) return fail(Status::error(input + ": " + ls.message()));
@@ -75,8 +75,8 @@ int cmd_polycube(int argc, char** argv) {
     std::printf("%s: polycube of %zu planes, %lld inverted tets, normals within %.1f degrees of their labels before the snap\n",
                 input.c_str(), lab.chart_label.size(), pm.inverted_tets, pm.misfit_deg);
     std::printf("%s", format_stage_table({def_stats}).c_str());
-    const TriMesh cube{pm.polycube.V.topRows(seg.surface.V.rows()), seg.surface.F};
-    if (const Status s = write_surface(args.str("polycube"), cube, &colours); !s) return fail(s);
+    const Eigen::MatrixX3i cube_colours = polycube_label_colours(pm.face_label);
+    if (const Status s = write_surface(args.str("polycube"), polycube_surface(pm), &cube_colours); !s) return fail(s);
     if (!ds) return fail(Status::error(input + ": " + ds.message()));
   }
   return 0;

@@ -19,13 +19,12 @@ namespace hexmag {
 namespace {
 
 // The charts of the boundary triangles of the tets that are inverted in X, as "+X chart 3, ...".
-std::string charts_at_inverted(const TetMesh& tets, const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F,
-                               const PolycubeLabeling& lab) {
-  const Eigen::VectorXd vol = tet_volumes(TetMesh{X, tets.T});
-  const std::vector<int> tet_of = face_tets(tets, F);
+std::string charts_at_inverted(const PolycubeMap& pm, const Eigen::MatrixX3d& X, const PolycubeLabeling& lab) {
+  const Eigen::VectorXd vol = tet_volumes(TetMesh{X, pm.volume.T});
+  const std::vector<int> tet_of = face_tets(pm.volume, pm.faces);
   std::set<int> charts;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    if (tet_of[f] >= 0 && !(vol[tet_of[f]] > 0)) charts.insert(lab.chart[f]);
+  for (Eigen::Index f = 0; f < pm.faces.rows(); ++f)
+    if (tet_of[f] >= 0 && !(vol[tet_of[f]] > 0)) charts.insert(pm.face_chart[f]);
   static const char* kName[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
   std::string s;
   int listed = 0;
@@ -128,7 +127,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   if (!s) {
     if (out.map.polycube.V.rows() > 0)
       return finish(Status::error("polycube extractor: " + s.message() + ", " +
-                                  charts_at_inverted(out.map.volume, out.map.polycube.V, surface.F, out.labeling)));
+                                  charts_at_inverted(out.map, out.map.polycube.V, out.labeling)));
     return finish(Status::error("polycube extractor: " + s.message()));
   }
   // 2. quantization: the planes to multiples of h, held there (a corner holds its three
@@ -139,45 +138,37 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   out.chart_padded = p.padding > 0 ? charts_to_pad(surface, out.labeling, p.unpadded_sharp_fraction, p.crease_angle_deg)
                                    : std::vector<char>(out.labeling.chart_label.size(), 0);
   double area = 0;  // of the padded charts
-  const TriMesh cube{X.topRows(surface.V.rows()), surface.F};
-  for (Eigen::Index f = 0; f < cube.F.rows(); ++f)
-    if (out.chart_padded[out.labeling.chart[f]]) area += triangle_area(cube.V, cube.F, f);
+  for (Eigen::Index f = 0; f < out.map.faces.rows(); ++f)
+    if (out.chart_padded[out.map.face_chart[f]]) area += triangle_area(X, out.map.faces, f);
   // Rounding the planes moves each by up to h / 2, and that can fold tets where planes come
   // close (the sphere with cylinder at 5,000 hexes: 5 tets at its -X chart).  When h comes from
   // the target count, a few spacings around it are tried in turn.
   const double h0 = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
   const std::vector<double> factors = p.h > 0 ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.96, 1.04, 0.92, 1.08};
-  const CornerMesh corners = tet_corners(reference);
-  std::vector<char> locked(X.rows(), 0);
-  for (Eigen::Index v = 0; v < X.rows(); ++v) locked[v] = (out.map.plane_of.row(v).array() >= 0).all();
-  Slide slide;
-  slide.tie = out.map.plane_of;
   std::vector<long long> q;
-  UntangleReport u;
+  long long inverted = 0;
   int attempts = 0;
   for (const double factor : factors) {
     out.h = h0 * factor;
     ++attempts;
     q = quantize_planes(out.map, out.h);
+    std::vector<double> offset(q.size());
+    for (size_t g = 0; g < q.size(); ++g) offset[g] = static_cast<double>(q[g]) * out.h;
     X = out.map.polycube.V;
-    for (Eigen::Index v = 0; v < X.rows(); ++v)
-      for (int k = 0; k < 3; ++k)
-        if (const int g = out.map.plane_of(v, k); g >= 0) X(v, k) = static_cast<double>(q[g]) * out.h;
-    u = untangle(corners, locked, p.deform.untangle, X, &slide);
-    if (u.inverted_after == 0) break;
+    if ((inverted = snap_to_polycube(out.map, reference.V, offset, p.deform.untangle, true, X)) == 0) break;
   }
   const double h = out.h;
   if (stats) stats->add("quantize_attempts", attempts);
   for (size_t g = 0; g < q.size(); ++g) out.map.plane_offset[g] = static_cast<double>(q[g]) * h;
   for (size_t c = 0; c < out.map.chart_offset.size(); ++c) out.map.chart_offset[c] = out.map.plane_offset[out.map.chart_plane[c]];
   out.map.polycube.V = X;
-  out.map.inverted_tets = u.inverted_after;
-  if (stats) stats->add("quantized_inverted_tets", static_cast<double>(u.inverted_after));
-  if (u.inverted_after > 0)
-    return finish(Status::error("polycube extractor: " + std::to_string(u.inverted_after) +
+  out.map.inverted_tets = inverted;
+  if (stats) stats->add("quantized_inverted_tets", static_cast<double>(inverted));
+  if (inverted > 0)
+    return finish(Status::error("polycube extractor: " + std::to_string(inverted) +
                                 " tets stay inverted after the planes were moved to multiples of h = " + std::to_string(h) +
                                 (attempts > 1 ? " (the last of " + std::to_string(attempts) + " spacings tried)" : std::string()) + ", " +
-                                charts_at_inverted(out.map.volume, X, surface.F, out.labeling)));
+                                charts_at_inverted(out.map, X, out.labeling)));
   // 3. the lattice cells inside the polycube (its boundary lies on lattice planes, so a cell is
   // inside or outside as a whole: its centre decides)
   std::array<long long, 3> lo{}, n{};
@@ -254,7 +245,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   const size_t nb = topo.boundary_faces.size();
   std::vector<int> quad_label(nb), quad_chart(nb);
   std::vector<Eigen::Vector3d> quad_normal(nb), quad_centre(nb);
-  const TriangleTree cube_tree(pc.V.topRows(surface.V.rows()), surface.F);
+  const TriangleTree cube_tree(pc.V, out.map.faces);
   for (size_t i = 0; i < nb; ++i) {
     const auto& q4 = topo.faces[topo.boundary_faces[i]];  // outward from its hex
     const Eigen::Vector3d nrm = (m.V.row(q4[1]) - m.V.row(q4[0])).cross(m.V.row(q4[3]) - m.V.row(q4[0])).transpose();
@@ -266,7 +257,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
     for (const int v : q4) quad_centre[i] += m.V.row(v).transpose() / 4;
     int f = -1;
     cube_tree.squared_distance(quad_centre[i], nullptr, &f);
-    quad_chart[i] = out.labeling.chart[f];
+    quad_chart[i] = out.map.face_chart[f];
   }
   // Selective padding needs the unpadded charts to meet the padded ones at convex polycube
   // edges only (at a concave one the pushed vertex would leave the unpadded chart's quads over

@@ -38,11 +38,11 @@ Eigen::Vector3d label_direction(const Eigen::Matrix3d& frame, int l) {
   return (l % 2 == 0 ? 1.0 : -1.0) * frame.col(l / 2);
 }
 
-Eigen::MatrixX3i polycube_label_colours(const PolycubeLabeling& lab) {
+Eigen::MatrixX3i polycube_label_colours(const Eigen::VectorXi& label) {
   static const int kColour[6][3] = {{220, 50, 50}, {120, 20, 20}, {50, 200, 50}, {20, 100, 20}, {60, 90, 230}, {20, 30, 120}};
-  Eigen::MatrixX3i colours(lab.label.size(), 3);
+  Eigen::MatrixX3i colours(label.size(), 3);
   for (Eigen::Index f = 0; f < colours.rows(); ++f)
-    for (int k = 0; k < 3; ++k) colours(f, k) = kColour[lab.label[f]][k];
+    for (int k = 0; k < 3; ++k) colours(f, k) = kColour[label[f]][k];
   return colours;
 }
 

@@ -8,6 +8,7 @@
 #include "cli/cli_util.h"
 #include "hexmag/io.h"
 #include "hexmag/shapes.h"
+#include "hexmag/surface_check.h"
 #include "test_util.h"
 
 using namespace hexmag;
@@ -176,16 +177,15 @@ TEST(CliPolycube, PublicModelsGetValidLabellings) {
 // The repairs' merges label some of bunny00's triangles more than 90 degrees from their normals
 // (340 of 9,500).  The prisms over the surface triangles turn every one of them round during
 // the flattening; without the prisms 272 stayed turned and the exact step left 231 tets
-// inverted.  The deformation still fails, by a few tets (5 on this machine): a near miss.
-TEST(CliPolycube, Bunny00FlattensWithNoTurnedTriangle) {
-  const CliRun c = run("polycube " + model("bunny00") + " --polycube " + test::tmp_path("bunny00_cube.ply"));
+// inverted.  Laying the polycube's surface out first (its chords split, its edges spaced from
+// corner to corner) leaves none; the snap with the surface free left 5.
+TEST(CliPolycube, Bunny00FlattensIntoAValidPolycube) {
+  const std::string cube = test::tmp_path("bunny00_cube.ply");
+  const CliRun c = run("polycube " + model("bunny00") + " --polycube " + cube);
+  EXPECT_EQ(c.code, 0) << c.err;
   EXPECT_NE(c.out.find("turned_triangles 0,"), std::string::npos) << c.out;
-  const size_t at = c.out.find("inverted_tets ");
-  ASSERT_NE(at, std::string::npos) << c.out;
-  const long long inverted = std::stoll(c.out.substr(at + 14));
-  EXPECT_LT(inverted, 20) << c.out;
-  if (inverted > 0) {
-    EXPECT_EQ(c.code, 1) << "a deformation with inverted tets is no success";
-    EXPECT_NE(c.err.find("tets stay inverted"), std::string::npos) << c.err;
-  }
+  EXPECT_NE(c.out.find("inverted_tets 0,"), std::string::npos) << c.out;
+  TriMesh s;
+  ASSERT_TRUE(read_surface(cube, s).ok());
+  EXPECT_TRUE(check_surface(cube, s, SurfaceCheckParams{}).ok()) << "the polycube's surface is closed and manifold";
 }

@@ -172,6 +172,39 @@ TEST(PolycubeDeform, SphereBecomesABoxOfSixPlanes) {
   }
 }
 
+TEST(PolycubeDeform, ChordsAreSplit) {
+  // A cube of twelve triangles: each face's diagonal joins two corners, a chord of its chart
+  // (at a concave corner of a chart a chord could not lie in it).  Each is split at a vertex
+  // on the face's plane, and the surface stays closed.
+  TriMesh s;
+  s.V.resize(8, 3);
+  for (int v = 0; v < 8; ++v) s.V.row(v) << (v & 1), (v >> 1 & 1), (v >> 2 & 1);
+  s.F.resize(12, 3);
+  s.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
+  ASSERT_TRUE(check_surface("cube", s, SurfaceCheckParams{}).ok());
+  PolycubeLabeling lab;
+  PolycubeLabelParams lp;
+  lp.compactness = 0;
+  ASSERT_TRUE(label_polycube(s, Eigen::Matrix3d::Identity(), lp, lab).ok());
+  TetMesh tets;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  PolycubeMap pm;
+  ASSERT_TRUE(deform_to_polycube(tets, s.F, lab, PolycubeDeformParams{}, pm).ok());
+  EXPECT_EQ(pm.chords, 6);
+  ASSERT_EQ(pm.faces.rows(), 24);
+  TriMesh cube = polycube_surface(pm);
+  EXPECT_TRUE(check_surface("cube", cube, SurfaceCheckParams{}).ok());
+  for (const auto& [e, fs] : edge_faces_of(pm.faces)) {
+    ASSERT_EQ(fs.size(), 2u);
+    if (pm.face_chart[fs[0]] != pm.face_chart[fs[1]]) continue;
+    const auto planes = [&](int v) { return (pm.plane_of.row(v).array() >= 0).count(); };
+    EXPECT_EQ(std::min(planes(e.first), planes(e.second)), 1) << "a chord is left: " << e.first << "-" << e.second;
+  }
+  EXPECT_GT(tet_volumes(pm.polycube).minCoeff(), 0);
+  for (Eigen::Index f = 0; f < pm.faces.rows(); ++f)
+    EXPECT_GT(triangle_normal(pm.polycube.V, pm.faces, f).dot(label_direction(Eigen::Matrix3d::Identity(), pm.face_label[f])), 1 - 1e-9);
+}
+
 TEST(PolycubeDeform, SphereWithCylinderInARotatedFrame) {
   TriMesh s = sphere_with_cylinder(1, 0.3, 1, 32);
   ASSERT_TRUE(check_surface("shape", s, SurfaceCheckParams{}).ok());

@@ -54,9 +54,9 @@ struct PolycubeLabeling {
   std::string problems() const;
 };
 
-/// One RGB colour per triangle by its label (+X red, -X dark red, +Y green, -Y dark green, +Z
+/// One RGB colour per triangle by its label 0..5 (+X red, -X dark red, +Y green, -Y dark green, +Z
 /// blue, -Z dark blue), for writing a labelling or a polycube to look at.
-Eigen::MatrixX3i polycube_label_colours(const PolycubeLabeling& lab);
+Eigen::MatrixX3i polycube_label_colours(const Eigen::VectorXi& label);
 
 /// The principal axes of the volume a closed, outward surface encloses (its second moments, by
 /// the divergence theorem), largest spread first, as the columns of a rotation.
@@ -81,7 +81,8 @@ Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, cons
 /// (Gregson et al. 2011's rotation rounds with Poisson solves, tried first, folded thousands of
 /// tets where a chart lies far from its label: bunny00 9,694 inverted against 739, the remeshed
 /// sphere with cylinder 9,120 against 0.)
-/// Interior edges and triangles whose corners all lie on one plane are first split.
+/// First the chords are split (surface edges inside a chart between two of its boundary
+/// vertices), then the interior edges and triangles whose corners all lie on the surface.
 struct PolycubeDeformParams {
   int rounds = 14;             ///< pulls of weight flatten_weight * growth^round
   double flatten_weight = 1.0;  ///< per surface vertex, relative to the shape energy of the volume
@@ -102,7 +103,12 @@ struct PolycubeMap {
   /// vertices appended); polycube has its connectivity.
   TetMesh volume;
   TetMesh polycube;                  ///< the tets deformed into the polycube, in the frame's coordinates
-  long long split_tets = 0;          ///< interior edges and triangles split for lying on one plane
+  /// The surface of `volume`: the triangles given with the chords split, and each one's chart
+  /// and label.
+  Eigen::MatrixX3i faces;
+  Eigen::VectorXi face_chart, face_label;
+  long long chords = 0;              ///< surface edges split inside a chart between two of its boundary vertices
+  long long split_tets = 0;          ///< interior edges and triangles split for joining surface vertices
   std::vector<double> chart_offset;  ///< per chart: the coordinate of its plane along its axis
   /// The planes: charts on one axis that share a vertex share a plane.  plane_of(v, k) is the
   /// plane vertex v's coordinate k lies on (-1: none); a corner has all three.
@@ -110,6 +116,9 @@ struct PolycubeMap {
   std::vector<int> plane_axis;        ///< per plane: 0, 1, 2
   std::vector<double> plane_offset;   ///< per plane: its coordinate along its axis
   std::vector<int> chart_plane;       ///< per chart: its plane
+  /// Pairs of planes on one axis whose mean coordinates were too close, or the wrong way
+  /// round, for the order the flattened volume has between them, and were moved apart.
+  long long reordered_planes = 0;
   long long inverted_tets = 0;
   double plane_error = 0;            ///< largest distance of a chart's vertex from its plane
   double misfit_deg = 0;             ///< largest angle of a triangle to its label after the rounds
@@ -122,6 +131,26 @@ struct PolycubeMap {
 /// @param[in] tets              the volume (its first surface_vertices vertices are the surface's)
 /// @param[in] surface_faces     its boundary triangles, labelled by `lab`
 /// @return error if a tet stays inverted (the map is then no map) or the labelling is no polycube
+/// The polycube's surface (pm.faces on the vertices they use, in their order), to write.
+TriMesh polycube_surface(const PolycubeMap& pm);
+
+/// The polycube's exact shape for the given plane offsets (the deformation's last step, and the
+/// quantization's): every vertex's tied coordinates to their planes' offsets, the vertices of
+/// each polycube edge spaced along it from corner to corner by their arc lengths in
+/// `reference`, each chart's inside untangled in its plane with its boundary held (its
+/// triangles as prisms towards its label), then the volume's inside with the surface held.
+/// Where that leaves a tet inverted, the whole volume is untangled again from the snap with its
+/// surface sliding in the planes, and the better of the two kept.
+/// @param[in]     pm          the map's volume, faces, labels and planes
+/// @param[in]     reference   the volume's positions in the frame's coordinates, the shapes to keep
+/// @param[in]     hold_planes the planes keep their offsets in that second try (else they move)
+/// @param[in,out] X          positions to start from (the flattened volume); the polycube's
+/// @param[out]    iterations nullptr, or the L-BFGS iterations used
+/// @return the tets left inverted
+long long snap_to_polycube(const PolycubeMap& pm, const Eigen::MatrixX3d& reference, const std::vector<double>& plane_offset,
+                           const UntangleOptions& options, bool hold_planes, Eigen::MatrixX3d& X,
+                           long long* iterations = nullptr);
+
 Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& surface_faces, const PolycubeLabeling& lab,
                           const PolycubeDeformParams& params, PolycubeMap& out, StageStats* stats = nullptr);
 
