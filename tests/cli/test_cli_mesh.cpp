@@ -133,8 +133,9 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
 }
 
 TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
-  // The magnified bear's polycube deformation keeps tets inverted (about 12,000, measured): the
-  // grid makes the mesh, and the report names the polycube's failure.
+  // The magnified bear's polycube deformation keeps a tet inverted at 3,000 hexes (1, measured
+  // in session 11; about 12,000 before the polycube's surface was laid out first): the grid
+  // makes the mesh, and the report names the polycube's failure.
   const std::string out = test::tmp_path("bear_pc.vtu");
   const CliRun c = run("mesh " + model("bear") + " --extractor polycube --target-hex 3000 -o " + out);
   ASSERT_EQ(c.code, 0) << c.err;
