@@ -145,21 +145,21 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   // the target count, a few spacings around it are tried in turn.
   const double h0 = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
   const std::vector<double> factors = p.h > 0 ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.96, 1.04, 0.92, 1.08};
-  std::vector<long long> q;
+  std::vector<double> offset;
   long long inverted = 0;
   int attempts = 0;
   for (const double factor : factors) {
     out.h = h0 * factor;
     ++attempts;
-    q = quantize_planes(out.map, out.h);
-    std::vector<double> offset(q.size());
+    const std::vector<long long> q = quantize_planes(out.map, out.h);
+    offset.resize(q.size());
     for (size_t g = 0; g < q.size(); ++g) offset[g] = static_cast<double>(q[g]) * out.h;
     X = out.map.polycube.V;
     if ((inverted = snap_to_polycube(out.map, reference.V, offset, p.deform.untangle, true, X)) == 0) break;
   }
   const double h = out.h;
   if (stats) stats->add("quantize_attempts", attempts);
-  for (size_t g = 0; g < q.size(); ++g) out.map.plane_offset[g] = static_cast<double>(q[g]) * h;
+  out.map.plane_offset = offset;
   for (size_t c = 0; c < out.map.chart_offset.size(); ++c) out.map.chart_offset[c] = out.map.plane_offset[out.map.chart_plane[c]];
   out.map.polycube.V = X;
   out.map.inverted_tets = inverted;

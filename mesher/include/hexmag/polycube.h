@@ -75,9 +75,9 @@ Status label_polycube(const TriMesh& surface, const Eigen::Matrix3d& frame, cons
 /// vertices are pulled towards the plane through their mean coordinate along the chart's axis,
 /// by a pull that grows each round, against the foldover-free energy of the tets relative to
 /// their original shape (untangle.h; it starts untangled, and its barrier keeps it so); then the
-/// exact step: every plane's vertices get one coordinate, tied so that they move as one, and the
-/// same energy removes what the snap inverted.  Every surface triangle also enters the energy
-/// as a prism towards its label's direction, whose barrier keeps it from turning away.
+/// exact step: the planes at their vertices' mean coordinates, in the order the flattened
+/// surface has round each chart, and snap_to_polycube.  Every surface triangle also enters the
+/// energy as a prism towards its label's direction, whose barrier keeps it from turning away.
 /// (Gregson et al. 2011's rotation rounds with Poisson solves, tried first, folded thousands of
 /// tets where a chart lies far from its label: bunny00 9,694 inverted against 739, the remeshed
 /// sphere with cylinder 9,120 against 0.)
@@ -128,9 +128,6 @@ struct PolycubeMap {
   long long turned_triangles = 0;
 };
 
-/// @param[in] tets              the volume (its first surface_vertices vertices are the surface's)
-/// @param[in] surface_faces     its boundary triangles, labelled by `lab`
-/// @return error if a tet stays inverted (the map is then no map) or the labelling is no polycube
 /// The polycube's surface (pm.faces on the vertices they use, in their order), to write.
 TriMesh polycube_surface(const PolycubeMap& pm);
 
@@ -139,8 +136,9 @@ TriMesh polycube_surface(const PolycubeMap& pm);
 /// each polycube edge spaced along it from corner to corner by their arc lengths in
 /// `reference`, each chart's inside untangled in its plane with its boundary held (its
 /// triangles as prisms towards its label), then the volume's inside with the surface held.
-/// Where that leaves a tet inverted, the whole volume is untangled again from the snap with its
-/// surface sliding in the planes, and the better of the two kept.
+/// When that leaves no tet inverted, the whole volume is untangled once more with its surface
+/// sliding in the planes, kept if it stays so.  Otherwise the whole volume is untangled again
+/// from the snap with its surface sliding, and the better of the two kept.
 /// @param[in]     pm          the map's volume, faces, labels and planes
 /// @param[in]     reference   the volume's positions in the frame's coordinates, the shapes to keep
 /// @param[in]     hold_planes the planes keep their offsets in that second try (else they move)
@@ -151,6 +149,9 @@ long long snap_to_polycube(const PolycubeMap& pm, const Eigen::MatrixX3d& refere
                            const UntangleOptions& options, bool hold_planes, Eigen::MatrixX3d& X,
                            long long* iterations = nullptr);
 
+/// @param[in] tets              the volume (its first surface_vertices vertices are the surface's)
+/// @param[in] surface_faces     its boundary triangles, labelled by `lab`
+/// @return error if a tet stays inverted (the map is then no map) or the labelling is no polycube
 Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& surface_faces, const PolycubeLabeling& lab,
                           const PolycubeDeformParams& params, PolycubeMap& out, StageStats* stats = nullptr);
 
