@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <memory>
 
@@ -41,7 +42,115 @@ long long revert_worsened(const Eigen::MatrixX3d& before, double floor, HexMesh&
   }
 }
 
+// The directions vertex v may move in: an orthonormal basis of what its slide normals leave
+// free, with the sums and differences of each pair (2 directions on a crease, 8 on a surface,
+// 18 inside).
+std::vector<Eigen::Vector3d> free_directions(const Slide& slide, Eigen::Index v) {
+  std::vector<Eigen::Vector3d> spanned, basis, dirs;  // spanned: the normals, then the basis
+  for (const Eigen::MatrixX3d* n : {&slide.n1, &slide.n2})
+    if (n->rows() > v && n->row(v).squaredNorm() > 0) spanned.push_back(n->row(v).transpose().normalized());
+  for (int k = 0; k < 3 && spanned.size() < 3; ++k) {
+    Eigen::Vector3d d = Eigen::Vector3d::Unit(k);
+    for (const auto& u : spanned) d -= d.dot(u) * u;
+    if (d.norm() > 0.3) {
+      spanned.push_back(d.normalized());
+      basis.push_back(d.normalized());
+    }
+  }
+  for (size_t i = 0; i < basis.size(); ++i) {
+    dirs.push_back(basis[i]);
+    dirs.push_back(-basis[i]);
+    for (size_t j = i + 1; j < basis.size(); ++j)
+      for (const double sa : {1.0, -1.0})
+        for (const double sb : {1.0, -1.0}) dirs.push_back((sa * basis[i] + sb * basis[j]).normalized());
+  }
+  return dirs;
+}
+
 }  // namespace
+
+long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const Eigen::VectorXd& size,
+                            const std::function<Eigen::Vector3d(Eigen::Index, const Eigen::Vector3d&)>& place,
+                            const Slide& slide, const WorstParams& p, Eigen::VectorXd& sj) {
+  std::vector<std::vector<int>> hexes_at(static_cast<size_t>(mesh.V.rows()));
+  for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
+    for (int k = 0; k < 8; ++k) hexes_at[mesh.H(e, k)].push_back(static_cast<int>(e));
+  auto hex_sj = [&](int e) {
+    Eigen::Matrix<double, 8, 3> X;
+    for (int k = 0; k < 8; ++k) X.row(k) = mesh.V.row(mesh.H(e, k));
+    return hex_scaled_jacobian(X);
+  };
+  // the least scaled Jacobian of v's hexes, and their mean
+  auto local = [&](Eigen::Index v, double& mean) {
+    double m = std::numeric_limits<double>::infinity(), sum = 0;
+    for (const int e : hexes_at[v]) {
+      const double q = hex_sj(e);
+      m = std::min(m, q);
+      sum += q;
+    }
+    mean = sum / static_cast<double>(std::max<size_t>(1, hexes_at[v].size()));
+    return m;
+  };
+  sj = scaled_jacobian(mesh);
+  long long kept = 0;
+  if (p.sweeps <= 0) return kept;
+  std::vector<int> visited(static_cast<size_t>(mesh.V.rows()), -1);
+  int pass = 0;
+  for (int phase = 0; phase < 2; ++phase) {
+    // phase 0 raises the least, phase 1 the mean with the least kept over min(its own, below)
+    const double below = phase == 0 ? p.below : p.mean_below;
+    const double keep = std::max(p.below, sj.minCoeff());  // phase 1 keeps each least over min(it, keep)
+    for (int sweep = 0; sweep < (phase == 0 ? p.sweeps : p.mean_sweeps); ++sweep, ++pass) {
+      std::vector<int> order;
+      for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
+        if (sj[e] < below) order.push_back(static_cast<int>(e));
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sj[a] < sj[b]; });
+      long long moves = 0;
+      for (const int e : order)
+        for (int k = 0; k < 8; ++k) {
+          const int v = mesh.H(e, k);
+          if ((!held.empty() && held[v]) || visited[v] == pass) continue;
+          visited[v] = pass;
+          // compass search: the best of the free directions at step s, else half the step
+          Eigen::Vector3d x = mesh.V.row(v).transpose();
+          double mean = 0;
+          const double least = local(v, mean);
+          const double floor = phase == 0 ? least : std::min(least, keep);
+          double f = phase == 0 ? least : mean;
+          std::vector<Eigen::Vector3d> dirs = free_directions(slide, v);
+          int steps = 0;
+          for (double s = 0.25 * size[v]; s > 0.01 * size[v] && steps < 40; ++steps) {
+            double best = f;
+            Eigen::Vector3d bx = x;
+            for (const auto& d : dirs) {
+              const Eigen::Vector3d y = place(v, x + s * d);
+              mesh.V.row(v) = y.transpose();
+              const double m = local(v, mean), g = phase == 0 ? m : mean;
+              if (m >= floor && g > best + 1e-5) {
+                best = g;
+                bx = y;
+              }
+            }
+            mesh.V.row(v) = x.transpose();
+            if (best > f) {
+              x = bx;
+              f = best;
+              ++moves;
+              (void)place(v, x);  // its slide directions where it now is
+              dirs = free_directions(slide, v);
+            } else {
+              s *= 0.5;
+            }
+          }
+          mesh.V.row(v) = x.transpose();
+          for (const int h : hexes_at[v]) sj[h] = hex_sj(h);
+        }
+      kept += moves;
+      if (moves == 0) break;
+    }
+  }
+  return kept;
+}
 
 Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface, const std::vector<char>& feature,
                     const SurfaceLabels& labels, const OptimizeParams& p,
@@ -127,39 +236,41 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     tree.squared_distance(x, &cp, &f);
     return triangle_normal(surface.V, surface.F, f);
   };
-  auto project = [&]() {
-    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
-      if (!on_surface[v]) continue;
-      const Eigen::Vector3d x = mesh.V.row(v).transpose();
-      Eigen::Vector3d cp, dir;
-      const std::vector<int>* L = own(v);
-      if (kind[v] == 2) {
-        if (L) parts->closest_corner(*L, x, &cp);
-        else creases.closest_corner(x, &cp);
-      } else if (kind[v] == 1) {
-        if (L) parts->closest_on_crease((*L)[0], (*L)[1], x, &cp, &dir);
-        else creases.closest(x, &cp, &dir);
-        // the two normals of the crease line
-        const Eigen::Vector3d a = std::abs(dir.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-        const Eigen::Vector3d n1 = dir.cross(a).normalized();
-        slide.n1.row(v) = n1.transpose();
-        slide.n2.row(v) = dir.cross(n1).normalized().transpose();
-      } else if (L) {
-        double best = std::numeric_limits<double>::infinity();
-        for (const int P : *L) {
-          Eigen::Vector3d y, n;
-          const double d = parts->closest_on_patch(P, x, &y, &n);
-          if (d < best) {
-            best = d;
-            cp = y;
-            slide.n1.row(v) = n.transpose();
-          }
+  // The place of surface vertex v for position x: its closest point on its corner, crease or
+  // surface (patches); the slide directions there are set on the way.
+  auto project_vertex = [&](Eigen::Index v, const Eigen::Vector3d& x) -> Eigen::Vector3d {
+    Eigen::Vector3d cp, dir;
+    const std::vector<int>* L = own(v);
+    if (kind[v] == 2) {
+      if (L) parts->closest_corner(*L, x, &cp);
+      else creases.closest_corner(x, &cp);
+    } else if (kind[v] == 1) {
+      if (L) parts->closest_on_crease((*L)[0], (*L)[1], x, &cp, &dir);
+      else creases.closest(x, &cp, &dir);
+      // the two normals of the crease line
+      const Eigen::Vector3d a = std::abs(dir.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+      const Eigen::Vector3d n1 = dir.cross(a).normalized();
+      slide.n1.row(v) = n1.transpose();
+      slide.n2.row(v) = dir.cross(n1).normalized().transpose();
+    } else if (L) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const int P : *L) {
+        Eigen::Vector3d y, n;
+        const double d = parts->closest_on_patch(P, x, &y, &n);
+        if (d < best) {
+          best = d;
+          cp = y;
+          slide.n1.row(v) = n.transpose();
         }
-      } else {
-        slide.n1.row(v) = closest(x, cp).transpose();
       }
-      mesh.V.row(v) = cp.transpose();
+    } else {
+      slide.n1.row(v) = closest(x, cp).transpose();
     }
+    return cp;
+  };
+  auto project = [&]() {
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+      if (on_surface[v]) mesh.V.row(v) = project_vertex(v, mesh.V.row(v).transpose()).transpose();
   };
   // fitting targets: the mean of the vertex (on the surface) and the samples it should reach,
   // projected onto the surface
@@ -246,6 +357,18 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       ++r.polish_rounds;
     }
   }
+  // The worst hexes, vertex by vertex (a move never lowers the mesh's minimum).  Crease
+  // vertices stay: sliding one at a time they bunch along a curved rim, and the longer boundary
+  // edges then cut it (the plate with a hole, pillowed at 2,250 hexes: 4.05 per mille, 2.03
+  // with them held).
+  if (p.worst.sweeps > 0) {
+    const auto place = [&](Eigen::Index v, const Eigen::Vector3d& x) { return on_surface[v] ? project_vertex(v, x) : x; };
+    std::vector<char> stay(kind.size());
+    for (size_t v = 0; v < kind.size(); ++v) stay[v] = kind[v] != 0;
+    const auto tw = std::chrono::steady_clock::now();
+    r.worst_moves = raise_worst_hexes(mesh, stay, hv, place, slide, p.worst, sj);
+    r.worst_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
+  }
   // never hand back something worse than what came in
   const long long inv = (sj.array() <= 0).count();
   if (inv > r.inverted_before || (inv == r.inverted_before && sj.minCoeff() < r.min_sj_before)) {
@@ -270,6 +393,10 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     if (p.polish_rounds > 0) {
       stats->add("polish_rounds", r.polish_rounds);
       stats->add("reverted_vertices", static_cast<double>(r.reverted_vertices));
+    }
+    if (p.worst.sweeps > 0) {
+      stats->add("worst_moves", static_cast<double>(r.worst_moves));
+      stats->add("worst_seconds", r.worst_seconds);
     }
     stats->add("crease_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 1)));
     stats->add("corner_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 2)));

@@ -37,6 +37,8 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     OptimizeReport r1;
     OptimizeParams op1 = op;
     if (may_give_up) op1.give_up_fraction = 0.5;  // the next attempt is there
+    // The map back moves every vertex again: the worst hexes are raised in the original space.
+    op1.worst.sweeps = 0;
     (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op1, out.grid.mesh, &r1, &o1);
     // Inverted hexes the magnified-space optimizer leaves have not been untangled in the original
     // space either (elephant at core offset 0.1: 204 left after 77 s of both), so the next

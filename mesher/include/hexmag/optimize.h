@@ -3,6 +3,7 @@
 /// Untangling and quality optimization of a hex mesh in the original space (paper section 3.5),
 /// with the surface vertices sliding on the input surface.  The optimizer is the corner-Jacobian
 /// energy of untangle.h (Garanzha et al. 2021) minimized by L-BFGS, not Laplacian smoothing.
+#include <functional>
 #include <vector>
 
 #include "hexmag/features.h"
@@ -11,6 +12,14 @@
 #include "hexmag/untangle.h"
 
 namespace hexmag {
+
+/// The worst-first vertex search (raise_worst_hexes).
+struct WorstParams {
+  int sweeps = 10;          ///< of the first phase, at most; 0: no search
+  double below = 0.6;       ///< the hexes whose vertices' least scaled Jacobian the first phase raises
+  int mean_sweeps = 3;      ///< of the second phase, at most
+  double mean_below = 0.8;  ///< the hexes whose vertices' mean scaled Jacobian the second phase raises
+};
 
 struct OptimizeParams {
   /// Rounds of sliding: all vertices move, the surface ones in the tangent plane at their
@@ -38,6 +47,11 @@ struct OptimizeParams {
   double guard_quality = 0.3;
   UntangleOptions polish = shape_options(UntangleOptions{}.theta, 1, 50);
   UntangleOptions untangle = shape_options(UntangleOptions{}.theta, 8, 100);  // go on improving the shapes
+  /// Last, the worst hexes vertex by vertex (raise_worst_hexes); off here, on in `hexmag mesh`
+  /// (--worst-sweeps).  It raises the minimum, but the vertices it moves one at a time make the
+  /// shapes vary less smoothly, which the recovery-based error estimate of `adapt` punishes:
+  /// the plate's first adaptive mesh with floating planes went from 0.021 to 0.051.
+  WorstParams worst = WorstParams{0};
 };
 
 struct OptimizeReport {
@@ -48,8 +62,31 @@ struct OptimizeReport {
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
   long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
   long long reverted_vertices = 0;  ///< restored by the polishing's guard, all rounds
+  long long worst_moves = 0;  ///< vertex moves kept by raise_worst_hexes
+  double worst_seconds = 0;   ///< its time
   bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
 };
+
+/// Worst-first vertex search, after the energy optimizer, which minimizes a sum and leaves a few
+/// hexes far under the rest.  Two phases of sweeps, each until a sweep moves nothing:
+/// 1. The vertices of every hex under params.below, worst hex first, each moved by a compass
+///    search (the best of its free directions at step s, s from size[v] / 4 halved down to
+///    size[v] / 100) to where the least scaled Jacobian of its hexes is greatest.  A move is kept
+///    only when that least value rises, so the mesh's minimum never falls and no hex inverts.
+/// 2. The vertices of the hexes under params.mean_below, moved in the same way to raise the mean
+///    scaled Jacobian of their hexes, the least of them kept at or over min(its value,
+///    max(params.below, the minimum after phase 1)): phase 1 lowers the average a little
+///    (knot: 0.823 -> 0.811) and this wins it back.
+/// A surface vertex moves in the directions `slide` leaves free at it (two on a crease, eight
+/// in the tangent plane of a surface) and is then put back by `place`, which may update its
+/// slide row; an interior one in 18.
+/// @param[in]     held  empty, or #V flags of vertices that stay
+/// @param[in]     size  #V element sizes
+/// @param[in,out] sj    the hexes' scaled Jacobians on return
+/// @return the moves kept
+long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const Eigen::VectorXd& size,
+                            const std::function<Eigen::Vector3d(Eigen::Index, const Eigen::Vector3d&)>& place,
+                            const Slide& slide, const WorstParams& params, Eigen::VectorXd& sj);
 
 /// Optimize the vertex positions of a hex mesh.
 /// @param[in]     surface     the surface the on_surface vertices stay on

@@ -1,0 +1,148 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "hexmag/aabb.h"
+#include "hexmag/extract_grid.h"
+#include "hexmag/optimize.h"
+#include "hexmag/quality.h"
+#include "hexmag/shapes.h"
+#include "hexmag/tetrahedralize.h"
+#include "test_util.h"
+
+using namespace hexmag;
+
+namespace {
+
+std::vector<char> boundary_of_unit_grid(const HexMesh& m, bool with_bottom = true) {
+  std::vector<char> b(m.V.rows(), 0);
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+    for (int k = 0; k < 3; ++k)
+      b[i] = b[i] || (m.V(i, k) < 1e-12 && (with_bottom || k != 2)) || m.V(i, k) > m.V.col(k).maxCoeff() - 1e-12;
+  return b;
+}
+
+Eigen::Vector3d same_place(Eigen::Index, const Eigen::Vector3d& x) { return x; }
+
+// A 5 x 5 x 5 unit grid whose interior vertices are moved at random by up to 0.2 of an element.
+HexMesh shaken_grid(std::vector<char>& held) {
+  HexMesh m = test::grid(5, 5, 5);
+  held = boundary_of_unit_grid(m);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-0.04, 0.04);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if (!held[v]) m.V.row(v) += Eigen::RowVector3d(u(rng), u(rng), u(rng));
+  return m;
+}
+
+}  // namespace
+
+TEST(WorstHexes, AMisplacedInteriorVertexGoesBackToTheRegularGrid) {
+  HexMesh m = test::grid(2, 2, 2);
+  const Eigen::Index centre = 1 + 3 * (1 + 3 * 1);
+  m.V.row(centre) += Eigen::RowVector3d(0.1, 0.075, -0.05);
+  const std::vector<char> held = boundary_of_unit_grid(m);
+  ASSERT_LT(scaled_jacobian(m).minCoeff(), 0.9);
+  WorstParams p;  // every hex under 0.95 (the default 0.6 would leave this mesh as it is)
+  p.below = 0.95;
+  Eigen::VectorXd sj;
+  const long long moves = raise_worst_hexes(m, held, Eigen::VectorXd::Constant(m.V.rows(), 0.5), same_place, Slide{}, p, sj);
+  EXPECT_GT(moves, 0);
+  EXPECT_GT(sj.minCoeff(), 0.97);
+  EXPECT_LT((m.V.row(centre) - Eigen::RowVector3d(0.5, 0.5, 0.5)).norm(), 0.02);
+  EXPECT_LT((sj - scaled_jacobian(m)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(WorstHexes, ASurfaceVertexSlidesInItsPlane) {
+  HexMesh m = test::grid(2, 2, 1);
+  const Eigen::Index centre = 1 + 3 * 1;  // the middle of the bottom face z = 0
+  m.V.row(centre) += Eigen::RowVector3d(0.15, -0.1, 0);
+  std::vector<char> held = boundary_of_unit_grid(m, false);
+  held[centre] = 0;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) ASSERT_EQ(held[v], v != centre);
+  Slide slide{Eigen::MatrixX3d::Zero(m.V.rows(), 3), Eigen::MatrixX3d::Zero(m.V.rows(), 3), {}};
+  slide.n1.row(centre) << 0, 0, 1;
+  const auto onto_plane = [](Eigen::Index, const Eigen::Vector3d& x) { return Eigen::Vector3d(x.x(), x.y(), 0.0); };
+  ASSERT_LT(scaled_jacobian(m).minCoeff(), 0.9);
+  WorstParams p;
+  p.below = 0.95;
+  Eigen::VectorXd sj;
+  raise_worst_hexes(m, held, Eigen::VectorXd::Constant(m.V.rows(), 0.5), onto_plane, slide, p, sj);
+  EXPECT_EQ(m.V(centre, 2), 0.0);
+  EXPECT_GT(sj.minCoeff(), 0.97);
+  EXPECT_LT((m.V.row(centre) - Eigen::RowVector3d(0.5, 0.5, 0)).norm(), 0.02);
+}
+
+TEST(WorstHexes, NeverLowersTheMinimumAndTheSecondPhaseRaisesTheMean) {
+  std::vector<char> held;
+  const HexMesh start = shaken_grid(held);
+  const Eigen::VectorXd sj0 = scaled_jacobian(start);
+  ASSERT_GT(sj0.minCoeff(), 0);
+  ASSERT_LT(sj0.minCoeff(), 0.8);
+  const Eigen::VectorXd size = Eigen::VectorXd::Constant(start.V.rows(), 0.2);
+  WorstParams first;  // the least only
+  first.below = 0.9;
+  first.mean_sweeps = 0;
+  WorstParams both = first;
+  both.mean_sweeps = 3;
+  both.mean_below = 0.99;
+  HexMesh a = start, b = start;
+  Eigen::VectorXd sa, sb;
+  raise_worst_hexes(a, held, size, same_place, Slide{}, first, sa);
+  raise_worst_hexes(b, held, size, same_place, Slide{}, both, sb);
+  EXPECT_GT(sa.minCoeff(), sj0.minCoeff() + 0.1);
+  EXPECT_GE(sb.minCoeff(), sa.minCoeff());  // the second phase keeps the first one's minimum
+  EXPECT_GT(sb.mean(), sa.mean() + 1e-3);
+  for (Eigen::Index v = 0; v < start.V.rows(); ++v) {
+    if (held[v]) {
+      ASSERT_EQ((b.V.row(v) - start.V.row(v)).norm(), 0.0);
+    }
+  }
+  // deterministic
+  HexMesh c = start;
+  Eigen::VectorXd sc;
+  raise_worst_hexes(c, held, size, same_place, Slide{}, both, sc);
+  EXPECT_EQ((c.V - b.V).norm(), 0.0);
+}
+
+TEST(WorstHexes, NoSweepsMovesNothing) {
+  std::vector<char> held;
+  HexMesh m = shaken_grid(held);
+  const HexMesh start = m;
+  WorstParams none;
+  none.sweeps = 0;
+  Eigen::VectorXd sj;
+  EXPECT_EQ(raise_worst_hexes(m, held, Eigen::VectorXd::Constant(m.V.rows(), 0.2), same_place, Slide{}, none, sj), 0);
+  EXPECT_EQ((m.V - start.V).norm(), 0.0);
+}
+
+// In the optimizer, on a padded grid of a sphere: the search raises the minimum and keeps the
+// average, the surface vertices on the surface.
+TEST(WorstHexes, RaisesTheMinimumOfASpheresGridMesh) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams gp;
+  gp.target_hexes = 2000;
+  GridHexMesh g;
+  ASSERT_TRUE(extract_grid(t, s, gp, g).ok());
+  OptimizeParams off, on;
+  on.worst.sweeps = 10;
+  HexMesh a = g.mesh, b = g.mesh;
+  OptimizeReport ra, rb;
+  ASSERT_TRUE(optimize_hex(s, g.on_surface, g.feature, g.labels, off, a, &ra).ok());
+  ASSERT_TRUE(optimize_hex(s, g.on_surface, g.feature, g.labels, on, b, &rb).ok());
+  EXPECT_EQ(ra.worst_moves, 0);
+  EXPECT_GT(rb.worst_moves, 0);
+  EXPECT_EQ(rb.inverted_after, 0);
+  EXPECT_GT(rb.min_sj_after, ra.min_sj_after + 0.03);  // measured: 0.573 -> 0.632
+  EXPECT_GT(rb.avg_sj_after, ra.avg_sj_after - 0.005);  // 0.877 -> 0.886
+  const TriangleTree tree(s.V, s.F);
+  for (Eigen::Index v = 0; v < b.V.rows(); ++v) {
+    if (g.on_surface[v]) {
+      ASSERT_LT(tree.squared_distance(b.V.row(v).transpose()), 1e-18) << v;
+    }
+  }
+  RecordProperty("min_sj", std::to_string(ra.min_sj_after) + " -> " + std::to_string(rb.min_sj_after));
+  RecordProperty("avg_sj", std::to_string(ra.avg_sj_after) + " -> " + std::to_string(rb.avg_sj_after));
+}
