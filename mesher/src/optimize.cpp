@@ -97,9 +97,9 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
   std::vector<int> visited(static_cast<size_t>(mesh.V.rows()), -1);
   int pass = 0;
   for (int phase = 0; phase < 2; ++phase) {
-    // phase 0 raises the least, phase 1 the mean with the least kept over min(its own, below)
+    // phase 0 raises each vertex's least, phase 1 its mean with the least kept over min(it, keep)
     const double below = phase == 0 ? p.below : p.mean_below;
-    const double keep = std::max(p.below, sj.minCoeff());  // phase 1 keeps each least over min(it, keep)
+    const double keep = std::max(p.below, sj.minCoeff());
     for (int sweep = 0; sweep < (phase == 0 ? p.sweeps : p.mean_sweeps); ++sweep, ++pass) {
       std::vector<int> order;
       for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)

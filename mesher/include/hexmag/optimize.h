@@ -68,7 +68,8 @@ struct OptimizeReport {
 };
 
 /// Worst-first vertex search, after the energy optimizer, which minimizes a sum and leaves a few
-/// hexes far under the rest.  Two phases of sweeps, each until a sweep moves nothing:
+/// hexes far under the rest.  Two phases, each of at most its number of sweeps, and over as soon
+/// as a sweep moves nothing:
 /// 1. The vertices of every hex under params.below, worst hex first, each moved by a compass
 ///    search (the best of its free directions at step s, s from size[v] / 4 halved down to
 ///    size[v] / 100) to where the least scaled Jacobian of its hexes is greatest.  A move is kept
