@@ -15,9 +15,7 @@ Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta,
   const Eigen::Index n = mesh.H.rows();
   Eigen::VectorXd g(n), vol(n), a_vol(n);  // a_vol: a_e V_e = eta_e^2 / h_e^2
   for (Eigen::Index e = 0; e < n; ++e) {
-    Eigen::Matrix<double, 8, 3> X;
-    for (int k = 0; k < 8; ++k) X.row(k) = mesh.V.row(mesh.H(e, k));
-    vol[e] = std::max(std::abs(hex_volume(X)), 1e-300);
+    vol[e] = std::max(std::abs(hex_volume(hex_points(mesh, e))), 1e-300);
     const double h = std::cbrt(vol[e]);
     a_vol[e] = eta[e] * eta[e] / (h * h);
     g[e] = std::pow(eta[e] * eta[e] / (vol[e] * h * h) + 1e-300, 0.2);

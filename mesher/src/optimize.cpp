@@ -75,11 +75,7 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
   std::vector<std::vector<int>> hexes_at(static_cast<size_t>(mesh.V.rows()));
   for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
     for (int k = 0; k < 8; ++k) hexes_at[mesh.H(e, k)].push_back(static_cast<int>(e));
-  auto hex_sj = [&](int e) {
-    Eigen::Matrix<double, 8, 3> X;
-    for (int k = 0; k < 8; ++k) X.row(k) = mesh.V.row(mesh.H(e, k));
-    return hex_scaled_jacobian(X);
-  };
+  auto hex_sj = [&](int e) { return hex_scaled_jacobian(hex_points(mesh, e)); };
   // the least scaled Jacobian of v's hexes, and their mean
   auto local = [&](Eigen::Index v, double& mean) {
     double m = std::numeric_limits<double>::infinity(), sum = 0;

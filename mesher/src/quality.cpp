@@ -24,12 +24,6 @@ double normalized_det(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const 
   return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
 }
 
-Corners corners(const HexMesh& m, Eigen::Index h) {
-  Corners X;
-  for (int k = 0; k < 8; ++k) X.row(k) = m.V.row(m.H(h, k));
-  return X;
-}
-
 int find_root(std::vector<int>& p, int x) {
   while (p[x] != x) x = p[x] = p[p[x]];
   return x;
@@ -174,6 +168,12 @@ double one_sided(const TriMesh& from, const TriangleTree& to, double spacing, Ei
 
 }  // namespace
 
+Corners hex_points(const HexMesh& m, Eigen::Index h) {
+  Corners X;
+  for (int k = 0; k < 8; ++k) X.row(k) = m.V.row(m.H(h, k));
+  return X;
+}
+
 double hex_scaled_jacobian(const Corners& X) {
   double sj = std::numeric_limits<double>::max();
   for (int c = 0; c < 8; ++c) {
@@ -195,7 +195,7 @@ double hex_scaled_jacobian(const Corners& X) {
 
 Eigen::VectorXd scaled_jacobian(const HexMesh& mesh) {
   Eigen::VectorXd sj(mesh.H.rows());
-  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h) sj[h] = hex_scaled_jacobian(corners(mesh, h));
+  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h) sj[h] = hex_scaled_jacobian(hex_points(mesh, h));
   return sj;
 }
 
@@ -244,7 +244,7 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     const int b = std::clamp(static_cast<int>(std::floor((sj[h] + 1.0) / 2.0 * bins)), 0, bins - 1);
     ++r.sj_histogram[b];
   }
-  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h) r.volume += trilinear_volume(corners(mesh, h));
+  for (Eigen::Index h = 0; h < mesh.H.rows(); ++h) r.volume += trilinear_volume(hex_points(mesh, h));
 
   const HexTopology t = hex_topology(mesh);
   r.nonmanifold_faces = static_cast<long long>(t.nonmanifold_faces.size());

@@ -11,6 +11,9 @@
 
 namespace hexmag {
 
+/// The 8 x 3 corner positions of hex h of `mesh`, in VTK order.
+Eigen::Matrix<double, 8, 3> hex_points(const HexMesh& mesh, Eigen::Index h);
+
 /// Scaled Jacobian of one hexahedron, Verdict's v_hex_scaled_jacobian (SAND2007-2853, 6.9): the
 /// smallest of the 9 determinants of normalized edge triples, one at each corner (the three edges
 /// leaving it in right-handed order) and one of the three principal axes at the centre.  1 for a
