@@ -96,6 +96,69 @@ std::vector<char> charts_to_pad(const TriMesh& surface, const PolycubeLabeling& 
   return pad;
 }
 
+// A polycube edge on a smooth part of the surface is no crease, and the optimizer would pull its
+// vertices onto any crease within half an element (the magnified bear: 27 vertices moved up to
+// that far onto creases across the polycube's edges, folding 9 hexes).  The flag of a vertex on a
+// polycube edge (1) stays only where the boundary quads round it bend by the crease angle and a
+// crease of the surface lies within a quarter of their mean edge, running along one of the
+// vertex's boundary edges to other flagged vertices (within 37 degrees); a polycube corner's (2)
+// where a corner of the surface lies that near, and otherwise, if corners_on_creases, it is
+// treated as an edge's.
+void unflag_smooth_polycube_edges(const HexMesh& m, const TriMesh& surface, double crease_deg, bool corners_on_creases,
+                                  std::vector<char>& feature, StageStats* stats) {
+  const HexTopology bt = hex_topology(m);
+  const size_t nv = feature.size();
+  std::vector<std::vector<Eigen::Vector3d>> normals(nv);
+  std::vector<double> edge(nv, 0);
+  std::vector<std::vector<int>> along(nv);  // boundary neighbours that are flagged too
+  for (const int q : bt.boundary_faces) {
+    const auto& f = bt.faces[q];
+    const Eigen::Vector3d n = (m.V.row(f[2]) - m.V.row(f[0])).cross(m.V.row(f[3]) - m.V.row(f[1])).transpose();
+    for (int k = 0; k < 4; ++k) {
+      const int v = f[k], w = f[(k + 1) % 4];
+      if (!feature[v] || !(n.norm() > 0)) continue;
+      normals[v].push_back(n.normalized());
+      edge[v] += (m.V.row(v) - m.V.row(w)).norm();
+      if (feature[w]) {
+        along[v].push_back(w);
+        along[w].push_back(v);
+      }
+    }
+  }
+  const FeatureEdges creases(surface, crease_deg);
+  const double bend = std::cos(crease_deg * std::acos(-1.0) / 180);
+  long long flat = 0, far = 0;
+  std::vector<char> kept(feature);
+  for (size_t v = 0; v < nv; ++v) {
+    if (!feature[v]) continue;
+    double least = 1;
+    for (size_t a = 0; a < normals[v].size(); ++a)
+      for (size_t b = a + 1; b < normals[v].size(); ++b) least = std::min(least, normals[v][a].dot(normals[v][b]));
+    const Eigen::Vector3d x = m.V.row(static_cast<Eigen::Index>(v)).transpose();
+    const double reach = 0.25 * edge[v] / static_cast<double>(std::max<size_t>(1, normals[v].size()));
+    Eigen::Vector3d cp, dir;
+    if (feature[v] == 2 && !(creases.closest_corner(x) <= reach)) kept[v] = corners_on_creases ? 1 : 0;
+    bool ok = kept[v] == 2 || creases.closest(x, &cp, &dir) <= reach;
+    if (ok && kept[v] == 1) {
+      bool aligned = false;
+      for (const int w : along[v]) {
+        const Eigen::Vector3d d = m.V.row(w).transpose() - x;
+        aligned = aligned || (d.norm() > 0 && std::abs(d.normalized().dot(dir)) >= 0.8);
+      }
+      ok = aligned;
+    }
+    flat += least > bend;
+    far += least <= bend && !ok;
+    if (least > bend || !ok) kept[v] = 0;
+  }
+  feature = kept;
+  if (stats) {
+    stats->add("feature_vertices", static_cast<double>(std::count_if(feature.begin(), feature.end(), [](char f) { return f != 0; })));
+    stats->add("unflagged_flat", static_cast<double>(flat));
+    stats->add("unflagged_off_crease", static_cast<double>(far));
+  }
+}
+
 }  // namespace
 
 Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& p, PolycubeExtraction& out,
@@ -364,6 +427,13 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
     stats->add("folded_corners", static_cast<double>(ur.inverted_before));
     stats->add("folded_corners_after", static_cast<double>(ur.inverted_after));
   }
+  // A polycube corner where no surface corner is goes on a crease only where some chart runs
+  // along creases (charts_to_pad left it unpadded: the cap of a cylinder, whose polycube corners
+  // lie on its rim).  With every chart padded they stay free: the magnified bear's min scaled
+  // Jacobian is 0.049 with its polycube corners on the creases of its magnification, 0.326
+  // without (and 0.137 with no vertex kept on a crease at all).
+  const bool sharp_charts = std::count(out.chart_padded.begin(), out.chart_padded.end(), 0) > 0;
+  unflag_smooth_polycube_edges(g.mesh, surface, p.crease_angle_deg, sharp_charts, feature, stats);
   g.on_surface = on_surface;
   g.feature = feature;
   g.core_hexes = out.lattice_hexes;

@@ -326,6 +326,16 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       }
     }
   }
+  // The vertex search of raise_worst_hexes, its surface vertices projected after each move.
+  // Crease vertices stay: sliding one at a time they bunch along a curved rim, and the longer
+  // boundary edges then cut it (the plate with a hole, pillowed at 2,250 hexes: 4.05 per mille,
+  // 2.03 with them held).
+  const auto search = [&](const WorstParams& params) {
+    const auto place = [&](Eigen::Index v, const Eigen::Vector3d& x) { return on_surface[v] ? project_vertex(v, x) : x; };
+    std::vector<char> stay(kind.size());
+    for (size_t v = 0; v < kind.size(); ++v) stay[v] = kind[v] != 0;
+    return raise_worst_hexes(mesh, stay, hv, place, slide, params, sj);
+  };
   // last: the interior settles with the surface where it is
   untangle(cm, on_surface, p.untangle, mesh.V);
   sj = scaled_jacobian(mesh);
@@ -334,11 +344,36 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // vertices slide in their tangent planes without the projection that follows, trading a
   // little of the fit for a valid mesh.
   if ((sj.array() <= 0).count() > 0) {
+    const Eigen::MatrixX3d folded = mesh.V;
+    const Slide folded_slide = slide;
     UntangleOptions fix = p.untangle;
     fix.stop_when_untangled = true;
     untangle(cm, held, fix, mesh.V, &slide);
     sj = scaled_jacobian(mesh);
     ++r.unprojected_rounds;
+    // Where that leaves some inverted, the same from the rescue search's result: the vertices
+    // of the inverted hexes moved one at a time, the surface ones kept on the surface.  The
+    // magnified bear's polycube mesh kept 4 hexes inverted by the untangling alone, none so;
+    // the search first where the untangling alone does it made an L bracket's worst hex 0.002
+    // instead of 0.298, so it is no first choice.
+    if (const long long left = (sj.array() <= 0).count(); left > 0 && p.rescue.sweeps > 0) {
+      const Eigen::MatrixX3d plain = mesh.V;
+      const Eigen::VectorXd plain_sj = sj;
+      const Slide plain_slide = slide;
+      mesh.V = folded;
+      slide = folded_slide;
+      sj = scaled_jacobian(mesh);
+      r.rescue_moves = search(p.rescue);
+      if ((sj.array() <= 0).count() > 0) untangle(cm, held, fix, mesh.V, &slide);
+      sj = scaled_jacobian(mesh);
+      const long long rescued = (sj.array() <= 0).count();
+      if (rescued > left || (rescued == left && sj.minCoeff() <= plain_sj.minCoeff())) {
+        mesh.V = plain;
+        sj = plain_sj;
+        slide = plain_slide;
+        r.rescue_moves = 0;
+      }
+    }
   }
   // Polishing a valid mesh: short sliding rounds, each projection guarded.  The surface
   // vertices move little in a round, so the projection keeps close to the shapes the round made,
@@ -353,16 +388,10 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       ++r.polish_rounds;
     }
   }
-  // The worst hexes, vertex by vertex (a move never lowers the mesh's minimum).  Crease
-  // vertices stay: sliding one at a time they bunch along a curved rim, and the longer boundary
-  // edges then cut it (the plate with a hole, pillowed at 2,250 hexes: 4.05 per mille, 2.03
-  // with them held).
+  // The worst hexes, vertex by vertex (a move never lowers the mesh's minimum).
   if (p.worst.sweeps > 0) {
-    const auto place = [&](Eigen::Index v, const Eigen::Vector3d& x) { return on_surface[v] ? project_vertex(v, x) : x; };
-    std::vector<char> stay(kind.size());
-    for (size_t v = 0; v < kind.size(); ++v) stay[v] = kind[v] != 0;
     const auto tw = std::chrono::steady_clock::now();
-    r.worst_moves = raise_worst_hexes(mesh, stay, hv, place, slide, p.worst, sj);
+    r.worst_moves = search(p.worst);
     r.worst_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
   }
   // never hand back something worse than what came in
@@ -390,6 +419,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       stats->add("polish_rounds", r.polish_rounds);
       stats->add("reverted_vertices", static_cast<double>(r.reverted_vertices));
     }
+    if (p.rescue.sweeps > 0) stats->add("rescue_moves", static_cast<double>(r.rescue_moves));
     if (p.worst.sweeps > 0) {
       stats->add("worst_moves", static_cast<double>(r.worst_moves));
       stats->add("worst_seconds", r.worst_seconds);

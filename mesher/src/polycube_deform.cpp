@@ -381,6 +381,17 @@ long long snap_to_polycube(const PolycubeMap& pm, const Eigen::MatrixX3d& refere
       left = l;
     }
   }
+  // A few tets left inverted by a run that stalled are often freed by a fresh one from where it
+  // ended (its eps and L-BFGS history start again): the magnified bear's last sliver, two of
+  // whose corners are free, went in 4 eps updates.
+  for (int restart = 0; restart < 2 && left > 0; ++restart) {
+    Eigen::MatrixX3d Y = X;
+    inner += untangle(both, corner, options, Y, &slide).inner;
+    const long long l = inverted(Y);
+    if (l >= left) break;
+    X = Y;
+    left = l;
+  }
   if (iterations) *iterations = inner;
   return left;
 }

@@ -35,6 +35,15 @@ HexMesh shaken_grid(std::vector<char>& held) {
   return m;
 }
 
+// The padded grid mesh of about 2,000 hexes in the sphere s.
+void sphere_grid(const TriMesh& s, GridHexMesh& g) {
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams gp;
+  gp.target_hexes = 2000;
+  ASSERT_TRUE(extract_grid(t, s, gp, g).ok());
+}
+
 }  // namespace
 
 TEST(WorstHexes, AMisplacedInteriorVertexGoesBackToTheRegularGrid) {
@@ -120,12 +129,8 @@ TEST(WorstHexes, NoSweepsMovesNothing) {
 // average, the surface vertices on the surface.
 TEST(WorstHexes, RaisesTheMinimumOfASpheresGridMesh) {
   const TriMesh s = uv_sphere(1.0, 48);
-  TetMesh t;
-  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
-  GridParams gp;
-  gp.target_hexes = 2000;
   GridHexMesh g;
-  ASSERT_TRUE(extract_grid(t, s, gp, g).ok());
+  ASSERT_NO_FATAL_FAILURE(sphere_grid(s, g));
   OptimizeParams off, on;
   on.worst.sweeps = 10;
   HexMesh a = g.mesh, b = g.mesh;
@@ -145,4 +150,42 @@ TEST(WorstHexes, RaisesTheMinimumOfASpheresGridMesh) {
   }
   RecordProperty("min_sj", std::to_string(ra.min_sj_after) + " -> " + std::to_string(rb.min_sj_after));
   RecordProperty("avg_sj", std::to_string(ra.avg_sj_after) + " -> " + std::to_string(rb.avg_sj_after));
+}
+
+// A surface vertex pushed along the sphere past its neighbour folds its boundary quads, which no
+// move of the interior undoes.  With the surface held at first (as for the polycube's mesh), the
+// untangling whose surface vertices slide without projection undoes it; the rescue search is
+// then not tried, and the mesh is the same as without it.  (Where that untangling fails, the
+// rescue's result is kept only if better: the magnified bear's polycube mesh, bench/README.md.)
+TEST(WorstHexes, TheRescueIsOnlyAFallback) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  GridHexMesh g;
+  ASSERT_NO_FATAL_FAILURE(sphere_grid(s, g));
+  OptimizeParams held;
+  held.slide_rounds = 0;
+  HexMesh start = g.mesh;
+  ASSERT_TRUE(optimize_hex(s, g.on_surface, g.feature, g.labels, held, start).ok());
+  // the surface vertex nearest (0, 0, 1) goes 0.6 of an edge beyond its nearest surface neighbour
+  Eigen::Index v = -1, w = -1;
+  for (Eigen::Index i = 0; i < start.V.rows(); ++i)
+    if (g.on_surface[i] && (v < 0 || start.V(i, 2) > start.V(v, 2))) v = i;
+  for (Eigen::Index i = 0; i < start.V.rows(); ++i)
+    if (g.on_surface[i] && i != v &&
+        (w < 0 || (start.V.row(i) - start.V.row(v)).norm() < (start.V.row(w) - start.V.row(v)).norm()))
+      w = i;
+  ASSERT_GE(w, 0);
+  start.V.row(v) = (start.V.row(w) + 0.6 * (start.V.row(w) - start.V.row(v))).normalized();
+  const long long folded = (scaled_jacobian(start).array() <= 0).count();
+  ASSERT_GT(folded, 0);
+  OptimizeParams off = held;
+  off.rescue.sweeps = 0;
+  HexMesh a = start, b = start;
+  OptimizeReport ra, rb;
+  ASSERT_TRUE(optimize_hex(s, g.on_surface, g.feature, g.labels, held, a, &ra).ok());
+  ASSERT_TRUE(optimize_hex(s, g.on_surface, g.feature, g.labels, off, b, &rb).ok());
+  EXPECT_EQ(ra.inverted_before, folded);
+  EXPECT_EQ(ra.unprojected_rounds, 1);
+  EXPECT_EQ(ra.rescue_moves, 0);
+  EXPECT_EQ((a.V - b.V).norm(), 0.0);
+  EXPECT_GT(ra.min_sj_after, 0.5);  // measured 0.589
 }

@@ -282,6 +282,8 @@ TEST(ExtractPolycube, SphereIsAPaddedCubeOfLatticeHexes) {
     if (pc.hex.on_surface[v]) {
       EXPECT_NEAR(m.V.row(v).norm(), 1.0, 0.01) << "vertex " << v;
     }
+  // the cube's edges lie on the smooth sphere: no vertex is kept on a crease or a corner
+  EXPECT_EQ(std::count_if(pc.hex.feature.begin(), pc.hex.feature.end(), [](char f) { return f != 0; }), 0);
 }
 
 TEST(ExtractPolycube, WithoutPaddingTheLatticeBoundaryIsTheSurface) {
@@ -350,6 +352,10 @@ TEST(ExtractPolycube, ABoxBoundedByCreasesGetsNoPadding) {
   EXPECT_EQ(pc.lattice_hexes, 10 * 6 * 4);
   const Eigen::VectorXd sj = scaled_jacobian(pc.hex.mesh);
   EXPECT_GT(sj.minCoeff(), 0.99);
+  // the box's edges are creases and its corners corners: the lattice vertices on them are kept
+  // there (4 x (9 + 5 + 3) inside the edges, 8 corners)
+  EXPECT_EQ(std::count(pc.hex.feature.begin(), pc.hex.feature.end(), 1), 4 * (9 + 5 + 3));
+  EXPECT_EQ(std::count(pc.hex.feature.begin(), pc.hex.feature.end(), 2), 8);
 }
 
 TEST(ExtractPolycube, OnlyTheHolesWallOfAPlateIsPadded) {

@@ -52,6 +52,11 @@ struct OptimizeParams {
   /// shapes vary less smoothly, which the recovery-based error estimate of `adapt` punishes:
   /// the plate's first adaptive mesh with floating planes went from 0.021 to 0.051.
   WorstParams worst = WorstParams{0};
+  /// When hexes stay inverted through the last untangling (the one whose surface vertices slide
+  /// without projection), that untangling is tried once more after the first phase of
+  /// raise_worst_hexes on the hexes under `below` (the surface vertices it moves projected
+  /// back), and kept if better; sweeps 0: not tried.
+  WorstParams rescue = WorstParams{10, 0.05, 0, 0};
 };
 
 struct OptimizeReport {
@@ -62,6 +67,7 @@ struct OptimizeReport {
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
   long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
   long long reverted_vertices = 0;  ///< restored by the polishing's guard, all rounds
+  long long rescue_moves = 0;  ///< vertex moves of the rescue search, when its result was kept
   long long worst_moves = 0;  ///< vertex moves kept by raise_worst_hexes
   double worst_seconds = 0;   ///< its time
   bool kept_input = false;  ///< the optimized positions were worse, the input ones were kept
