@@ -78,16 +78,20 @@ Status write_json(const std::string& path, const nlohmann::json& j) {
 
 std::string format_stage_table(const std::vector<StageStats>& stages) {
   std::string out = "  stage            seconds  figures\n";
-  char buf[512];
   for (const auto& s : stages) {
-    std::string figs;
+    // The name and the time in a fixed buffer; the figures, which may run long (the polycube's
+    // over 500 characters), are appended as they come.
+    char head[96];
+    std::snprintf(head, sizeof head, "  %-16s %7.3f ", s.name.c_str(), s.seconds);
+    out += head;
+    bool first = true;
     for (const auto& [k, v] : s.figures) {
-      char b[96];
-      std::snprintf(b, sizeof b, "%s%s %.6g", figs.empty() ? "" : ", ", k.c_str(), v);
-      figs += b;
+      char b[48];
+      std::snprintf(b, sizeof b, " %.6g", v);
+      out += (first ? " " : ", ") + k + b;
+      first = false;
     }
-    std::snprintf(buf, sizeof buf, "  %-16s %7.3f  %s\n", s.name.c_str(), s.seconds, figs.c_str());
-    out += buf;
+    out += "\n";
   }
   for (const auto& s : stages)
     for (const auto& w : s.warnings) out += "  warning: " + w + "\n";

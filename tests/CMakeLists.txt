@@ -48,8 +48,13 @@ hexmag_test(test_cli_magnify case cli/test_cli_magnify.cpp LIBS hexmag_mesher nl
 add_dependencies(test_cli_magnify hexmag)
 hexmag_test(test_map_back unit mesher/test_map_back.cpp LIBS hexmag_mesher)
 hexmag_test(test_extract_grid unit mesher/test_extract_grid.cpp LIBS hexmag_mesher)
-hexmag_test(test_cli_mesh case cli/test_cli_mesh.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
+hexmag_test(test_cli_mesh case cli/test_cli_mesh.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json
+            FILTER "-*Slow*")
 add_dependencies(test_cli_mesh hexmag)
+# Its *Slow* tests (a public model through the polycube at 10,000 hexes, minutes) run with
+# scripts/test --slow.
+gtest_discover_tests(test_cli_mesh TEST_FILTER "*Slow*" TEST_SUFFIX "_slow"
+                     PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
 hexmag_test(test_estimator unit adapt/test_estimator.cpp LIBS hexmag_adapt)
 hexmag_test(test_cli_adapt case cli/test_cli_adapt.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_adapt hexmag)

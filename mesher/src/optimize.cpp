@@ -345,6 +345,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // little of the fit for a valid mesh.
   if ((sj.array() <= 0).count() > 0) {
     const Eigen::MatrixX3d folded = mesh.V;
+    const Eigen::VectorXd folded_sj = sj;
     const Slide folded_slide = slide;
     UntangleOptions fix = p.untangle;
     fix.stop_when_untangled = true;
@@ -356,17 +357,31 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     // magnified bear's polycube mesh kept 4 hexes inverted by the untangling alone, none so;
     // the search first where the untangling alone does it made an L bracket's worst hex 0.002
     // instead of 0.298, so it is no first choice.
-    if (const long long left = (sj.array() <= 0).count(); left > 0 && p.rescue.sweeps > 0) {
+    // Rounds of search and untangling follow while each leaves fewer hexes inverted: on
+    // bunny00's polycube mesh (--roi none) the untangling leaves 5, the first round 1, the
+    // second none.  Only a few inverted hexes are worth it: anchor's first grid attempt keeps 19
+    // and about 20 through each round, at 33 s a round, where the next attempt is there.
+    const long long left = (sj.array() <= 0).count();
+    r.unprojected_inverted = left;
+    if (left > 0 && left <= p.rescue_max_inverted && p.rescue.sweeps > 0) {
       const Eigen::MatrixX3d plain = mesh.V;
       const Eigen::VectorXd plain_sj = sj;
       const Slide plain_slide = slide;
       mesh.V = folded;
+      sj = folded_sj;
       slide = folded_slide;
-      sj = scaled_jacobian(mesh);
-      r.rescue_moves = search(p.rescue);
-      if ((sj.array() <= 0).count() > 0) untangle(cm, held, fix, mesh.V, &slide);
-      sj = scaled_jacobian(mesh);
-      const long long rescued = (sj.array() <= 0).count();
+      r.rescue_moves = 0;
+      long long rescued = left;
+      for (int round = 0; round < p.rescue_rounds; ++round) {
+        r.rescue_moves += search(p.rescue);
+        if ((sj.array() <= 0).count() > 0) untangle(cm, held, fix, mesh.V, &slide);
+        sj = scaled_jacobian(mesh);
+        const long long now = (sj.array() <= 0).count();
+        ++r.rescue_rounds;
+        if (now == 0 || now >= rescued) break;
+        rescued = now;
+      }
+      rescued = (sj.array() <= 0).count();
       if (rescued > left || (rescued == left && sj.minCoeff() <= plain_sj.minCoeff())) {
         mesh.V = plain;
         sj = plain_sj;
@@ -415,11 +430,15 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("slide_rounds", r.slide_rounds);
     stats->add("fit_samples", static_cast<double>(r.fit_samples));
     stats->add("unprojected_rounds", r.unprojected_rounds);
+    if (r.unprojected_rounds > 0) stats->add("unprojected_inverted", static_cast<double>(r.unprojected_inverted));
     if (p.polish_rounds > 0) {
       stats->add("polish_rounds", r.polish_rounds);
       stats->add("reverted_vertices", static_cast<double>(r.reverted_vertices));
     }
-    if (p.rescue.sweeps > 0) stats->add("rescue_moves", static_cast<double>(r.rescue_moves));
+    if (p.rescue.sweeps > 0) {
+      stats->add("rescue_rounds", r.rescue_rounds);
+      stats->add("rescue_moves", static_cast<double>(r.rescue_moves));
+    }
     if (p.worst.sweeps > 0) {
       stats->add("worst_moves", static_cast<double>(r.worst_moves));
       stats->add("worst_seconds", r.worst_seconds);

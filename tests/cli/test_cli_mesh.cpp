@@ -109,11 +109,13 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   const std::string off = test::tmp_path("swc_pc.off");
   ASSERT_EQ(run("shape sphere_with_cylinder -o " + off).code, 0);
   nlohmann::json j[2];
+  std::string printed[2];
   const char* ex[2] = {"polycube", "grid"};
   for (int k = 0; k < 2; ++k) {
     const std::string out = test::tmp_path(std::string("swc_") + ex[k] + ".vtu");
     const CliRun c = run("mesh " + off + " --roi none --target-hex 3000 --extractor " + ex[k] + " -o " + out);
     ASSERT_EQ(c.code, 0) << c.err;
+    printed[k] = c.out;
     j[k] = read_json(test::tmp_path(std::string("swc_") + ex[k] + ".report.json"));
     EXPECT_EQ(j[k]["extractor"].get<std::string>(), ex[k]);
     EXPECT_TRUE(j[k]["success"].get<bool>());
@@ -126,6 +128,15 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   EXPECT_LT(5 * q["base_complex_components"].get<long long>(), j[1]["quality"]["base_complex_components"].get<long long>());
   EXPECT_LT(q["hausdorff_mesh_to_ref_permille"].get<double>(), 3.0);
   EXPECT_LT(2 * q["hausdorff_mesh_to_ref_permille"].get<double>(), j[1]["quality"]["hausdorff_mesh_to_ref_permille"].get<double>());
+  // The stage table prints the polycube's stage, whose figures run over 500 characters, on a
+  // line of its own, with every figure (a fixed buffer once cut it and ran the next stage on).
+  const std::string& table = printed[0];
+  const size_t line = table.find("\n  extract polycube ");
+  ASSERT_NE(line, std::string::npos) << table;
+  const std::string pc_line = table.substr(line + 1, table.find('\n', line + 1) - line - 1);
+  EXPECT_GT(pc_line.size(), 500u) << pc_line;
+  EXPECT_EQ(pc_line.find("optimize"), std::string::npos) << pc_line;
+  EXPECT_NE(pc_line.find("padding_hexes "), std::string::npos) << pc_line;
   // deterministic: the same input and options give the same mesh, byte for byte
   const std::string again = test::tmp_path("swc_polycube_again.vtu");
   ASSERT_EQ(run("mesh " + off + " --roi none --target-hex 3000 --extractor polycube -o " + again).code, 0);
@@ -146,4 +157,24 @@ TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
   EXPECT_NE(j["polycube_failure"].get<std::string>().find("polycube labelling"), std::string::npos);
   EXPECT_TRUE(j["success"].get<bool>());
   EXPECT_NE(c.out.find("the grid extractor runs instead"), std::string::npos) << c.out;
+}
+
+TEST(CliMeshSlow, Bunny00ThroughThePolycubeWithoutMagnification) {
+  // Issue 8's bunny00 --roi none at the default 10,000 hexes (about 4 minutes).  The
+  // magnified-space untangling leaves 5 hexes inverted, the rescue's first round 1, its second
+  // none (before session 14 a single round left 1 and the grid ran instead).  Measured: 10,084
+  // hexes, 0.166 / 0.873, 54 base-complex components against the grid's 11,358; Hausdorff
+  // 120 per mille, since the unmagnified ears are thinner than the elements and the polycube
+  // squeezes them to a column.
+  const std::string out = test::tmp_path("bunny_pc.vtu");
+  const CliRun c = run("mesh " + model("bunny00") + " --extractor polycube --roi none -o " + out);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(test::tmp_path("bunny_pc.report.json"));
+  EXPECT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  EXPECT_TRUE(j["success"].get<bool>());
+  const auto& q = j["quality"];
+  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
+  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.1);
+  EXPECT_GT(q["avg_scaled_jacobian"].get<double>(), 0.85);
+  EXPECT_LT(q["base_complex_components"].get<long long>(), 100);
 }

@@ -189,3 +189,32 @@ TEST(WorstHexes, TheRescueIsOnlyAFallback) {
   EXPECT_EQ((a.V - b.V).norm(), 0.0);
   EXPECT_GT(ra.min_sj_after, 0.5);  // measured 0.589
 }
+
+// A slab one hex thick whose top middle vertex is put onto the bottom face: its four hexes are
+// flat or inverted, and since every vertex slides on the face it lies on, no untangling or
+// search can lift it.  The rescue is tried where few hexes are left inverted, gives up after a
+// round that leaves as many, and is not tried where more are left than rescue_max_inverted.
+TEST(WorstHexes, TheRescueIsTriedOnlyOnAFewInvertedHexes) {
+  const TriMesh s = test::box_surface(1, 1, 0.25);
+  HexMesh start = test::grid(4, 4, 1, 1, 1, 0.25);
+  const std::vector<char> on_surface(start.V.rows(), 1);
+  const Eigen::Index top_middle = 2 + 5 * 2 + 25;
+  ASSERT_NEAR(start.V(top_middle, 2), 0.25, 1e-12);
+  start.V.row(top_middle) << 0.45, 0.5, -0.1;
+  OptimizeParams p;
+  p.slide_rounds = 1;
+  HexMesh a = start, b = start;
+  OptimizeReport ra, rb;
+  EXPECT_FALSE(optimize_hex(s, on_surface, {}, SurfaceLabels{}, p, a, &ra).ok());
+  ASSERT_EQ(ra.unprojected_rounds, 1);
+  ASSERT_GT(ra.unprojected_inverted, 0);
+  ASSERT_LE(ra.unprojected_inverted, p.rescue_max_inverted);
+  EXPECT_EQ(ra.rescue_rounds, 1) << ra.unprojected_inverted << " " << ra.inverted_after;  // as many left: no second round
+  EXPECT_GT(ra.inverted_after, 0);
+  EXPECT_LE(ra.inverted_after, ra.unprojected_inverted);  // kept only if no worse
+  p.rescue_max_inverted = ra.unprojected_inverted - 1;
+  EXPECT_FALSE(optimize_hex(s, on_surface, {}, SurfaceLabels{}, p, b, &rb).ok());
+  EXPECT_EQ(rb.unprojected_inverted, ra.unprojected_inverted);
+  EXPECT_EQ(rb.rescue_rounds, 0);
+  EXPECT_EQ(rb.inverted_after, ra.inverted_after);
+}

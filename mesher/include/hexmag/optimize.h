@@ -52,11 +52,15 @@ struct OptimizeParams {
   /// shapes vary less smoothly, which the recovery-based error estimate of `adapt` punishes:
   /// the plate's first adaptive mesh with floating planes went from 0.021 to 0.051.
   WorstParams worst = WorstParams{0};
-  /// When hexes stay inverted through the last untangling (the one whose surface vertices slide
-  /// without projection), that untangling is tried once more after the first phase of
-  /// raise_worst_hexes on the hexes under `below` (the surface vertices it moves projected
-  /// back), and kept if better; sweeps 0: not tried.
+  /// When 1 to rescue_max_inverted hexes stay inverted through the last untangling (the one
+  /// whose surface vertices slide without projection), that untangling is tried again after the
+  /// first phase of raise_worst_hexes on the hexes under `below` (the surface vertices it moves
+  /// projected back): up to rescue_rounds rounds of search and untangling, while each leaves
+  /// fewer inverted than the one before (the first: than the untangling); the result is kept
+  /// if better.  sweeps 0: not tried.
   WorstParams rescue = WorstParams{10, 0.05, 0, 0};
+  int rescue_rounds = 3;
+  long long rescue_max_inverted = 10;
 };
 
 struct OptimizeReport {
@@ -65,8 +69,10 @@ struct OptimizeReport {
   int slide_rounds = 0;  ///< sliding rounds kept
   int polish_rounds = 0;  ///< polishing rounds kept
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
+  long long unprojected_inverted = 0;  ///< hexes it left inverted (before the rescue)
   long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
   long long reverted_vertices = 0;  ///< restored by the polishing's guard, all rounds
+  int rescue_rounds = 0;       ///< rounds of the rescue tried
   long long rescue_moves = 0;  ///< vertex moves of the rescue search, when its result was kept
   long long worst_moves = 0;  ///< vertex moves kept by raise_worst_hexes
   double worst_seconds = 0;   ///< its time
