@@ -312,6 +312,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     if (round == 0 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
       const Eigen::VectorXd sj1 = scaled_jacobian(mesh);
       const long long inv = (sj1.array() <= 0).count();
+      r.inverted_after_first_round = inv;
       if (static_cast<double>(inv) > p.give_up_fraction * static_cast<double>(r.inverted_before)) {
         r.inverted_after = inv;
         r.min_sj_after = sj1.minCoeff();
@@ -428,6 +429,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("min_sj", r.min_sj_after);
     stats->add("avg_sj", r.avg_sj_after);
     stats->add("slide_rounds", r.slide_rounds);
+    if (r.inverted_after_first_round >= 0) stats->add("inverted_after_first_round", static_cast<double>(r.inverted_after_first_round));
     stats->add("fit_samples", static_cast<double>(r.fit_samples));
     stats->add("unprojected_rounds", r.unprojected_rounds);
     if (r.unprojected_rounds > 0) stats->add("unprojected_inverted", static_cast<double>(r.unprojected_inverted));

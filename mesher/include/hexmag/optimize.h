@@ -37,6 +37,7 @@ struct OptimizeParams {
   /// elements inverted at the start (and at least 20) are still inverted; 0: never.  On the
   /// public models the attempts that end valid keep at most 30% after that round (anchor: 37 of
   /// 125; bunny00: 2 of 108), elephant's hopeless one 79% (287 of 362, then 60 s for nothing).
+  /// Anchor's failing first attempt keeps 28% (36 of 129), so no fraction tells it apart.
   double give_up_fraction = 0;
   /// Polishing, once the mesh is valid: this many short sliding rounds (`polish`: one eps step
   /// of few iterations, so the surface vertices stay near the surface), each followed by the
@@ -68,6 +69,7 @@ struct OptimizeReport {
   double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
   int slide_rounds = 0;  ///< sliding rounds kept
   int polish_rounds = 0;  ///< polishing rounds kept
+  long long inverted_after_first_round = -1;  ///< when give_up_fraction checked it (else -1)
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
   long long unprojected_inverted = 0;  ///< hexes it left inverted (before the rescue)
   long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
