@@ -374,11 +374,22 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       r.rescue_moves = 0;
       long long rescued = left;
       for (int round = 0; round < p.rescue_rounds; ++round) {
-        r.rescue_moves += search(p.rescue);
+        // a later round that leaves no fewer inverted than the one before gives way to it
+        const Eigen::MatrixX3d before = mesh.V;
+        const Eigen::VectorXd before_sj = sj;
+        const Slide before_slide = slide;
+        const long long moves = search(p.rescue);
         if ((sj.array() <= 0).count() > 0) untangle(cm, held, fix, mesh.V, &slide);
         sj = scaled_jacobian(mesh);
         const long long now = (sj.array() <= 0).count();
         ++r.rescue_rounds;
+        if (round > 0 && now >= rescued) {
+          mesh.V = before;
+          sj = before_sj;
+          slide = before_slide;
+          break;
+        }
+        r.rescue_moves += moves;
         if (now == 0 || now >= rescued) break;
         rescued = now;
       }

@@ -57,8 +57,8 @@ struct OptimizeParams {
   /// whose surface vertices slide without projection), that untangling is tried again after the
   /// first phase of raise_worst_hexes on the hexes under `below` (the surface vertices it moves
   /// projected back): up to rescue_rounds rounds of search and untangling, while each leaves
-  /// fewer inverted than the one before (the first: than the untangling); the result is kept
-  /// if better.  sweeps 0: not tried.
+  /// fewer inverted than the one before (the first: than the untangling; a later one that does
+  /// not is undone); the result is kept if better.  sweeps 0: not tried.
   WorstParams rescue = WorstParams{10, 0.05, 0, 0};
   int rescue_rounds = 3;
   long long rescue_max_inverted = 10;
