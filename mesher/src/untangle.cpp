@@ -4,6 +4,8 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <deque>
 
 #include <tbb/blocked_range.h>
@@ -84,6 +86,23 @@ void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i
   }
 }
 
+// Halley's iteration on y^3 = x^2 from a guess made of the exponent's bits: the guess is within
+// 4%, two steps give 1e-14, three 1e-15.
+double two_thirds_power(double x) {
+  const double s = x * x;
+  if (!(s >= 1e-300 && s <= 1e300)) return std::cbrt(s);
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &s, sizeof bits);
+  bits = bits / 3 + 0x2A9F7893782DA1CEULL;  // the exponent divided by three, a bias fitted to it
+  double y = 0;
+  std::memcpy(&y, &bits, sizeof y);
+  for (int step = 0; step < 3; ++step) {
+    const double y3 = y * y * y;
+    y *= (y3 + 2 * s) / (2 * y3 + s);
+  }
+  return y;
+}
+
 namespace {
 
 Eigen::Matrix3d edge_matrix(const CornerMesh& cm, const Eigen::MatrixX3d& V, Eigen::Index c) {
@@ -102,36 +121,56 @@ double chi_derivative(double d, double eps) { return 0.5 + 0.5 * d / std::sqrt(e
 
 // Energy at V; gradient (#V x 3) if asked.  Corners whose four vertices are locked are skipped.
 // The corners are evaluated in parallel (TBB), each into its own slot, and summed and scattered
-// in corner order afterwards, so the result does not depend on the thread schedule.
+// in corner order afterwards, so the result does not depend on the thread schedule.  Within a
+// thread the corners go in batches: first their Jacobians, then the batch's powers (each a
+// chain of dependent multiplications and divisions, which overlap when they are independent),
+// then the energies and gradients.
 struct Energy {
   const CornerMesh& cm;
   const std::vector<char>& active;  // per corner
   double theta, eps;
-  const Anchors* anchors = nullptr;
+  const Anchors* anchors;
+  Energy(const CornerMesh& cm, const std::vector<char>& active, double theta, double eps, const Anchors* anchors)
+      : cm(cm), active(active), theta(theta), eps(eps), anchors(anchors) {}
+  // per-corner slots, kept from one call to the next (L-BFGS calls an energy many times)
+  mutable std::vector<double> ec;
+  mutable std::vector<Eigen::Matrix3d> dEc;
   double operator()(const Eigen::MatrixX3d& V, Eigen::MatrixX3d* grad) const {
     const Eigen::Index nc = cm.corners.rows();
-    std::vector<double> ec(nc, 0.0);
-    std::vector<Eigen::Matrix3d> dEc(grad ? nc : 0);
+    ec.resize(static_cast<size_t>(nc));
+    if (grad) dEc.resize(static_cast<size_t>(nc));
+    constexpr int batch = 32;
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, nc, 2048), [&](const tbb::blocked_range<Eigen::Index>& range) {
-      for (Eigen::Index c = range.begin(); c < range.end(); ++c) {
-        if (!active[c]) continue;
-        const Eigen::Matrix3d& Wi = cm.inverse_reference[c];
-        const Eigen::Matrix3d J = edge_matrix(cm, V, c) * Wi;
-        const double det = J.determinant(), ch = chi(det, eps), fro = J.squaredNorm();
-        const double ch23 = std::cbrt(ch * ch);
-        const double f = fro / ch23, g = (det * det + 1) / ch;
-        const double w = cm.weight[c];
-        ec[c] = w * ((1 - theta) * f + theta * g);
-        if (!grad) continue;
-        Eigen::Matrix3d cof;  // d det / dJ
-        cof.col(0) = J.col(1).cross(J.col(2));
-        cof.col(1) = J.col(2).cross(J.col(0));
-        cof.col(2) = J.col(0).cross(J.col(1));
-        const double dch = chi_derivative(det, eps);
-        const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23 * ch) * dch +
-                            theta * (2 * det / ch - (det * det + 1) / (ch * ch) * dch);
-        const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23 * J + ddet * cof);
-        dEc[c] = dJ * Wi.transpose();  // J = E Wi
+      Eigen::Matrix3d J[batch];
+      double det[batch], ch[batch], ch23[batch];
+      for (Eigen::Index c0 = range.begin(); c0 < range.end(); c0 += batch) {
+        const int n = static_cast<int>(std::min<Eigen::Index>(batch, range.end() - c0));
+        for (int i = 0; i < n; ++i) {
+          const Eigen::Index c = c0 + i;
+          if (!active[c]) continue;
+          J[i] = edge_matrix(cm, V, c) * cm.inverse_reference[c];
+          det[i] = J[i].determinant();
+          ch[i] = chi(det[i], eps);
+        }
+        for (int i = 0; i < n; ++i) ch23[i] = active[c0 + i] ? two_thirds_power(ch[i]) : 1.0;
+        for (int i = 0; i < n; ++i) {
+          const Eigen::Index c = c0 + i;
+          ec[c] = 0;
+          if (!active[c]) continue;
+          const double fro = J[i].squaredNorm(), f = fro / ch23[i], g = (det[i] * det[i] + 1) / ch[i];
+          const double w = cm.weight[c];
+          ec[c] = w * ((1 - theta) * f + theta * g);
+          if (!grad) continue;
+          Eigen::Matrix3d cof;  // d det / dJ
+          cof.col(0) = J[i].col(1).cross(J[i].col(2));
+          cof.col(1) = J[i].col(2).cross(J[i].col(0));
+          cof.col(2) = J[i].col(0).cross(J[i].col(1));
+          const double dch = chi_derivative(det[i], eps);
+          const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23[i] * ch[i]) * dch +
+                              theta * (2 * det[i] / ch[i] - (det[i] * det[i] + 1) / (ch[i] * ch[i]) * dch);
+          const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23[i] * J[i] + ddet * cof);
+          dEc[c] = dJ * cm.inverse_reference[c].transpose();  // J = E Wi
+        }
       }
     });
     double e = 0;

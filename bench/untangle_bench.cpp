@@ -1,0 +1,116 @@
+// bench/untangle: the untangling and shape optimizer (untangle.h), the stage that takes most of
+// `hexmag mesh`'s time.  On a hex grid of about the pipeline's size whose inner vertices are
+// displaced at random (seeded), some hexes inverted, and on a TetGen mesh of a sphere pushed
+// out of shape the same way: seconds (the best of three runs), L-BFGS iterations and the time per
+// iteration and corner.
+// Also the energy's power x^(2/3) against libm's cbrt.  Prints figures; passes or fails nothing.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "hexmag/shapes.h"
+#include "hexmag/tetrahedralize.h"
+#include "hexmag/untangle.h"
+
+using namespace hexmag;
+
+namespace {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+HexMesh grid(int n) {
+  HexMesh m;
+  auto id = [&](int i, int j, int k) { return i + (n + 1) * (j + (n + 1) * k); };
+  m.V.resize((n + 1) * (n + 1) * (n + 1), 3);
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) m.V.row(id(i, j, k)) << double(i) / n, double(j) / n, double(k) / n;
+  m.H.resize(n * n * n, 8);
+  int h = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        m.H.row(h++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+            id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
+  return m;
+}
+
+// Displace every vertex not in `held` by up to `amount` in each coordinate (seeded).
+void shake(const std::vector<char>& held, double amount, unsigned seed, Eigen::MatrixX3d& V) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amount, amount);
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      const double d = u(rng);
+      if (!held[v]) V(v, k) += d;
+    }
+}
+
+// The best of three runs from the same start.
+void run(const char* name, const CornerMesh& cm, const std::vector<char>& held, const UntangleOptions& o, const Eigen::MatrixX3d& start) {
+  double s = 1e300;
+  UntangleReport r;
+  for (int rep = 0; rep < 3; ++rep) {
+    Eigen::MatrixX3d V = start;
+    const double t0 = now();
+    r = untangle(cm, held, o, V);
+    s = std::min(s, now() - t0);
+  }
+  std::printf("%-28s %8lld %8lld %7lld %6d %7lld %8.2f %10.3f\n", name, static_cast<long long>(cm.corners.rows()),
+              r.inverted_before, r.inverted_after, r.outer, r.inner, s,
+              1e9 * s / std::max(1.0, static_cast<double>(r.inner) * static_cast<double>(cm.corners.rows())));
+}
+
+}  // namespace
+
+int main() {
+  std::printf("%-28s %8s %8s %7s %6s %7s %8s %10s\n", "case", "corners", "inv_in", "inv_out", "outer", "lbfgs", "seconds",
+              "ns/it/crn");
+  {
+    const int n = 22;  // 10,648 hexes
+    HexMesh m = grid(n);
+    std::vector<char> held(m.V.rows(), 0);
+    for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+      for (int k = 0; k < 3; ++k) held[v] = held[v] || m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;
+    const CornerMesh cm = hex_corners(m, Eigen::VectorXd::Constant(m.H.rows(), 1.0 / n));
+    Eigen::MatrixX3d V = m.V;
+    shake(held, 0.45 / n, 1, V);
+    run("hex grid 22^3, untangle", cm, held, UntangleOptions{}, V);
+    run("hex grid 22^3, shape 10x200", cm, held, shape_options(1.0 / 128, 10, 200), V);
+  }
+  {
+    TetMesh t;
+    TetParams p;
+    p.max_volume_rel = 2e-6;
+    if (!tetrahedralize(uv_sphere(1.0, 32), p, t).ok()) {
+      std::printf("tetrahedralize failed\n");
+      return 1;
+    }
+    std::vector<char> held(t.V.rows(), 0);
+    for (Eigen::Index v = 0; v < t.V.rows(); ++v) held[v] = t.V.row(v).norm() > 1 - 1e-6;
+    const CornerMesh cm = tet_corners(t);
+    Eigen::MatrixX3d V = t.V;
+    shake(held, 0.08, 2, V);
+    run("tet sphere, untangle", cm, held, UntangleOptions{}, V);
+    run("tet sphere, shape 10x200", cm, held, shape_options(1.0 / 128, 10, 200), V);
+  }
+  // the power alone, over values like the energy's (chi of dets near 1)
+  std::vector<double> x(1 << 20);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-4, 2);
+  for (double& v : x) v = std::pow(10.0, u(rng));
+  double sum = 0;
+  const double t0 = now();
+  for (int r = 0; r < 20; ++r)
+    for (const double v : x) sum += std::cbrt(v * v);
+  const double t1 = now();
+  for (int r = 0; r < 20; ++r)
+    for (const double v : x) sum += two_thirds_power(v);
+  const double t2 = now(), calls = 20.0 * static_cast<double>(x.size());
+  std::printf("x^(2/3): libm cbrt %.2f ns, two_thirds_power %.2f ns, ratio %.2f (checksum %.6g)\n", 1e9 * (t1 - t0) / calls,
+              1e9 * (t2 - t1) / calls, (t1 - t0) / (t2 - t1), sum);
+  return 0;
+}
