@@ -2,8 +2,7 @@
 // `hexmag mesh`'s time.  On a hex grid of about the pipeline's size whose inner vertices are
 // displaced at random (seeded), some hexes inverted, and on a TetGen mesh of a sphere pushed
 // out of shape the same way: seconds (the best of three runs), L-BFGS iterations and the time per
-// iteration and corner.
-// Also the energy's power x^(2/3) against libm's cbrt.  Prints figures; passes or fails nothing.
+// iteration and corner.  Prints figures; passes or fails nothing.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -97,20 +96,5 @@ int main() {
     run("tet sphere, untangle", cm, held, UntangleOptions{}, V);
     run("tet sphere, shape 10x200", cm, held, shape_options(1.0 / 128, 10, 200), V);
   }
-  // the power alone, over values like the energy's (chi of dets near 1)
-  std::vector<double> x(1 << 20);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-4, 2);
-  for (double& v : x) v = std::pow(10.0, u(rng));
-  double sum = 0;
-  const double t0 = now();
-  for (int r = 0; r < 20; ++r)
-    for (const double v : x) sum += std::cbrt(v * v);
-  const double t1 = now();
-  for (int r = 0; r < 20; ++r)
-    for (const double v : x) sum += two_thirds_power(v);
-  const double t2 = now(), calls = 20.0 * static_cast<double>(x.size());
-  std::printf("x^(2/3): libm cbrt %.2f ns, two_thirds_power %.2f ns, ratio %.2f (checksum %.6g)\n", 1e9 * (t1 - t0) / calls,
-              1e9 * (t2 - t1) / calls, (t1 - t0) / (t2 - t1), sum);
   return 0;
 }

@@ -4,8 +4,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <deque>
 
 #include <tbb/blocked_range.h>
@@ -86,23 +84,6 @@ void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i
   }
 }
 
-// Halley's iteration on y^3 = x^2 from a guess made of the exponent's bits: the guess is within
-// 4%, two steps give 1e-14, three 1e-15.
-double two_thirds_power(double x) {
-  const double s = x * x;
-  if (!(s >= 1e-300 && s <= 1e300)) return std::cbrt(s);
-  std::uint64_t bits = 0;
-  std::memcpy(&bits, &s, sizeof bits);
-  bits = bits / 3 + 0x2A9F7893782DA1CEULL;  // the exponent divided by three, a bias fitted to it
-  double y = 0;
-  std::memcpy(&y, &bits, sizeof y);
-  for (int step = 0; step < 3; ++step) {
-    const double y3 = y * y * y;
-    y *= (y3 + 2 * s) / (2 * y3 + s);
-  }
-  return y;
-}
-
 namespace {
 
 Eigen::Matrix3d edge_matrix(const CornerMesh& cm, const Eigen::MatrixX3d& V, Eigen::Index c) {
@@ -122,9 +103,9 @@ double chi_derivative(double d, double eps) { return 0.5 + 0.5 * d / std::sqrt(e
 // Energy at V; gradient (#V x 3) if asked.  Corners whose four vertices are locked are skipped.
 // The corners are evaluated in parallel (TBB), each into its own slot, and summed and scattered
 // in corner order afterwards, so the result does not depend on the thread schedule.  Within a
-// thread the corners go in batches: first their Jacobians, then the batch's powers (each a
-// chain of dependent multiplications and divisions, which overlap when they are independent),
-// then the energies and gradients.
+// thread the corners go in batches: first their Jacobians, then the batch's cube roots (libm's
+// cbrt, a fifth of `hexmag mesh`'s time on anchor by perf record, overlaps better in a row of
+// independent calls), then the energies and gradients.
 struct Energy {
   const CornerMesh& cm;
   const std::vector<char>& active;  // per corner
@@ -142,7 +123,7 @@ struct Energy {
     constexpr int batch = 32;
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, nc, 2048), [&](const tbb::blocked_range<Eigen::Index>& range) {
       Eigen::Matrix3d J[batch];
-      double det[batch], ch[batch], ch23[batch];
+      double det[batch], ch[batch], ch23[batch];  // ch23 = chi^(2/3)
       for (Eigen::Index c0 = range.begin(); c0 < range.end(); c0 += batch) {
         const int n = static_cast<int>(std::min<Eigen::Index>(batch, range.end() - c0));
         for (int i = 0; i < n; ++i) {
@@ -152,7 +133,7 @@ struct Energy {
           det[i] = J[i].determinant();
           ch[i] = chi(det[i], eps);
         }
-        for (int i = 0; i < n; ++i) ch23[i] = active[c0 + i] ? two_thirds_power(ch[i]) : 1.0;
+        for (int i = 0; i < n; ++i) ch23[i] = active[c0 + i] ? std::cbrt(ch[i] * ch[i]) : 1.0;
         for (int i = 0; i < n; ++i) {
           const Eigen::Index c = c0 + i;
           ec[c] = 0;

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <cmath>
 
 #include "hexmag/quality.h"
 #include "hexmag/shapes.h"
@@ -171,21 +170,4 @@ TEST(Untangle, PrismCornerTurnsATriangleBackToItsDirection) {
   add_prism_corners(flat, F, up, 0.5, 1.0, cm);
   EXPECT_EQ(cm.corners.rows(), 1) << "a triangle of zero area gets no prism (its reference has no inverse)";
   EXPECT_NEAR((V.row(1) - V.row(0)).norm(), 1.0, 0.05) << "with its reference shape";
-}
-
-TEST(Untangle, TwoThirdsPowerMatchesTheCubeRootOfTheSquare) {
-  // over 300 decades, a few thousand values that fall on every residue of the exponent mod 3
-  double worst = 0;
-  for (double e = -149.5; e <= 149.5; e += 0.0731) {
-    const double x = std::pow(10.0, e), want = std::cbrt(x * x);
-    worst = std::max(worst, std::abs(two_thirds_power(x) - want) / want);
-  }
-  EXPECT_LT(worst, 4e-15);
-  EXPECT_DOUBLE_EQ(two_thirds_power(8.0), 4.0);
-  EXPECT_DOUBLE_EQ(two_thirds_power(0.125), 0.25);
-  // outside the iteration's range: libm's values
-  EXPECT_EQ(two_thirds_power(0.0), 0.0);
-  EXPECT_EQ(two_thirds_power(1e-160), std::cbrt(1e-160 * 1e-160));
-  EXPECT_EQ(two_thirds_power(1e200), std::cbrt(1e200 * 1e200));
-  EXPECT_TRUE(std::isnan(two_thirds_power(std::nan(""))));
 }

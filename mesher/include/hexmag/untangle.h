@@ -48,11 +48,6 @@ CornerMesh tet_corners(const TetMesh& reference);
 /// @param[in] h  #H target edge lengths (one per hex)
 CornerMesh hex_corners(const HexMesh& mesh, const Eigen::VectorXd& h);
 
-/// x^(2/3), within 1e-15 relative, for the energy's conformal term.  libm's cbrt, called once
-/// per corner per energy, took a fifth of `hexmag mesh`'s time on anchor (perf record); this is
-/// about 2.5 times as fast.  x^2 outside [1e-300, 1e300] (0, subnormals, infinities, NaN) goes
-/// to std::cbrt(x * x).
-double two_thirds_power(double x);
 /// Determinant of each corner's Jacobian at positions V.  @return #C values
 Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d& V);
 
