@@ -29,22 +29,6 @@ double peak_mib() {
   return u.ru_maxrss / 1024.0;
 }
 
-HexMesh box(int n) {
-  HexMesh m;
-  auto id = [&](int i, int j, int k) { return i + (n + 1) * (j + (n + 1) * k); };
-  m.V.resize((n + 1) * (n + 1) * (n + 1), 3);
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) m.V.row(id(i, j, k)) << double(i) / n, double(j) / n, double(k) / n;
-  m.H.resize(n * n * n, 8);
-  int h = 0;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        m.H.row(h++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-            id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
-  return m;
-}
 
 void run(const std::string& name, HexMesh mesh, bool eigs) {
   remove_unreferenced_vertices(mesh);
@@ -91,11 +75,11 @@ void run(const std::string& name, HexMesh mesh, bool eigs) {
 int main(int argc, char** argv) {
   const std::string shared = argc > 1 ? argv[1] : "../shared";
   std::printf("bench/fem: K and M with 10^3 Gauss points per hex, CHOLMOD static solve, 6-mode (K, M) shift-invert\n");
-  run("box 20^3", box(20), true);
+  run("box 20^3", box_hexes(20, 20, 20), true);
   for (const char* f : {"l1_kitty.mesh", "fang_knot.vtk"}) {
     HexMesh m;
     if (read_hex_mesh(shared + "/reference/peer_meshes/" + f, m).ok()) run(f, m, true);
   }
-  run("box 40^3", box(40), true);
+  run("box 40^3", box_hexes(40, 40, 40), true);
   return 0;
 }

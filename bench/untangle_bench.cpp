@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "hexmag/hex_topology.h"
 #include "hexmag/shapes.h"
 #include "hexmag/tetrahedralize.h"
 #include "hexmag/untangle.h"
@@ -20,22 +21,6 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-HexMesh grid(int n) {
-  HexMesh m;
-  auto id = [&](int i, int j, int k) { return i + (n + 1) * (j + (n + 1) * k); };
-  m.V.resize((n + 1) * (n + 1) * (n + 1), 3);
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) m.V.row(id(i, j, k)) << double(i) / n, double(j) / n, double(k) / n;
-  m.H.resize(n * n * n, 8);
-  int h = 0;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        m.H.row(h++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
-            id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
-  return m;
-}
 
 // Displace every vertex not in `held` by up to `amount` in each coordinate (seeded).
 void shake(const std::vector<char>& held, double amount, unsigned seed, Eigen::MatrixX3d& V) {
@@ -70,7 +55,7 @@ int main() {
               "ns/it/crn");
   {
     const int n = 22;  // 10,648 hexes
-    HexMesh m = grid(n);
+    HexMesh m = box_hexes(n, n, n);
     std::vector<char> held(m.V.rows(), 0);
     for (Eigen::Index v = 0; v < m.V.rows(); ++v)
       for (int k = 0; k < 3; ++k) held[v] = held[v] || m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;

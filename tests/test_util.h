@@ -3,27 +3,14 @@
 #include <cstdlib>
 #include <string>
 
+#include "hexmag/hex_topology.h"
 #include "hexmag/types.h"
 
 namespace hexmag::test {
 
-/// Structured nx x ny x nz grid of unit-spaced hexes scaled to size (sx, sy, sz), VTK order.
+/// Structured nx x ny x nz grid of hexes scaled to size (sx, sy, sz), VTK order.
 inline HexMesh grid(int nx, int ny, int nz, double sx = 1, double sy = 1, double sz = 1) {
-  HexMesh m;
-  auto id = [&](int i, int j, int k) { return i + (nx + 1) * (j + (ny + 1) * k); };
-  m.V.resize((nx + 1) * (ny + 1) * (nz + 1), 3);
-  for (int k = 0; k <= nz; ++k)
-    for (int j = 0; j <= ny; ++j)
-      for (int i = 0; i <= nx; ++i)
-        m.V.row(id(i, j, k)) << sx * i / nx, sy * j / ny, sz * k / nz;
-  m.H.resize(nx * ny * nz, 8);
-  int h = 0;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i)
-        m.H.row(h++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
-            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
-  return m;
+  return box_hexes(nx, ny, nz, sx, sy, sz);
 }
 
 /// Closed, outward triangle surface of the box [0,sx] x [0,sy] x [0,sz] (12 triangles).

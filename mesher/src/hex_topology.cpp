@@ -129,4 +129,21 @@ std::array<int, 4> hex_face_edges(const HexTopology& t, int q) {
   return out;
 }
 
+HexMesh box_hexes(int nx, int ny, int nz, double sx, double sy, double sz) {
+  HexMesh m;
+  auto id = [&](int i, int j, int k) { return i + (nx + 1) * (j + (ny + 1) * k); };
+  m.V.resize((nx + 1) * (ny + 1) * (nz + 1), 3);
+  for (int k = 0; k <= nz; ++k)
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) m.V.row(id(i, j, k)) << sx * i / nx, sy * j / ny, sz * k / nz;
+  m.H.resize(nx * ny * nz, 8);
+  int h = 0;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        m.H.row(h++) << id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+            id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1);
+  return m;
+}
+
 }  // namespace hexmag

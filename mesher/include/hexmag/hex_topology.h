@@ -63,4 +63,9 @@ long long remove_unreferenced_vertices(HexMesh& mesh);
 /// @return the topology; O(#H log #H)
 HexTopology hex_topology(const HexMesh& mesh);
 
+/// The structured mesh of nx x ny x nz hexes (VTK order) filling the box [0, sx] x [0, sy] x
+/// [0, sz]; vertex (i, j, k) is number i + (nx + 1) (j + (ny + 1) k), at (sx i / nx, sy j / ny,
+/// sz k / nz).  For tests and benchmarks.
+HexMesh box_hexes(int nx, int ny, int nz, double sx = 1, double sy = 1, double sz = 1);
+
 }  // namespace hexmag
