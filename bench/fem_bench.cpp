@@ -29,7 +29,6 @@ double peak_mib() {
   return u.ru_maxrss / 1024.0;
 }
 
-
 void run(const std::string& name, HexMesh mesh, bool eigs) {
   remove_unreferenced_vertices(mesh);
   if (!orient_cells(mesh).ok()) {

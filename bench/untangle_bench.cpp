@@ -21,7 +21,6 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-
 // Displace every vertex not in `held` by up to `amount` in each coordinate (seeded).
 void shake(const std::vector<char>& held, double amount, unsigned seed, Eigen::MatrixX3d& V) {
   std::mt19937 rng(seed);
