@@ -73,6 +73,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
       .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
       .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none); charts bounded by creases get none", "0.3")
+      .option("polycube-align", "N", "experimental, with --extractor polycube: rounds turning the magnified volume towards the axes before the labelling (8: the magnified elephant's deformation leaves 814 tets inverted instead of 6,633, but the labelling of the magnified bear fails and the magnified bunny keeps 2,260; see bench/README.md) (0: none)", "0")
       .option("polycube-compactness", "F",
               "with --extractor polycube: cost of chart boundaries against normal misfit in the labelling's graph cut (bunny00 --roi none: 4 tets left inverted by the deformation at 0.7, 7 at 1; see bench/README.md)",
               "1")
@@ -106,6 +107,8 @@ int cmd_mesh(int argc, char** argv) {
   if (args.has("polycube") && extractor != "polycube") throw UsageError("--polycube needs --extractor polycube");
   const double polycube_padding = args.number("polycube-padding", 0.0, 0.49);
   const double polycube_compactness = args.number("polycube-compactness", 0.0, 1000.0);
+  const int polycube_align = static_cast<int>(args.integer("polycube-align", 0, 100));
+  if (polycube_align > 0 && extractor != "polycube") throw UsageError("--polycube-align needs --extractor polycube");
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);
@@ -164,6 +167,7 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube.principal_axes = gp.principal_axes;
   pp.polycube.padding = polycube_padding;
   pp.polycube.label.compactness = polycube_compactness;
+  pp.polycube.align.rounds = polycube_align;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);

@@ -1,4 +1,5 @@
 // The deformation of a tet mesh into its polycube (polycube.h, issue 8 step 2).
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -60,7 +61,21 @@ class TetSplitter {
     }
     for (const int t : holding)
       for (size_t i = 0; i < s.size(); ++i) substitute(t, s[i], mid, i + 1 < s.size());
+    made.push_back(s);
     return mid;
+  }
+  // The positions `given` (one row per original vertex) extended by the splits, each new vertex
+  // at the centroid of what it split.
+  Eigen::MatrixX3d extend(const Eigen::MatrixX3d& given) const {
+    Eigen::MatrixX3d X(static_cast<Eigen::Index>(V.size()), 3);
+    const Eigen::Index n0 = given.rows();
+    X.topRows(n0) = given;
+    for (size_t i = 0; i < made.size(); ++i) {
+      Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+      for (const int v : made[i]) c += X.row(v) / static_cast<double>(made[i].size());
+      X.row(n0 + static_cast<Eigen::Index>(i)) = c;
+    }
+    return X;
   }
   TetMesh mesh() const {
     TetMesh m;
@@ -72,6 +87,7 @@ class TetSplitter {
   }
   std::vector<Eigen::RowVector3d> V;
   std::vector<Eigen::RowVector4i> T;
+  std::vector<std::vector<int>> made;  ///< what each new vertex split, in order
 
  private:
   // replace corner `from` of tet t by vertex `to`, in place or in a new copy of t
@@ -312,6 +328,25 @@ void add_label_prisms(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i&
   add_prism_corners(reference, F, dir, mean_edge(reference, F), weight, cm);
 }
 
+// The unit direction +-e_k of the largest component of n (ties to the lower axis).
+Eigen::Vector3d nearest_axis(const Eigen::Vector3d& n) {
+  Eigen::Index k = 0;
+  n.cwiseAbs().maxCoeff(&k);
+  return n[k] >= 0 ? Eigen::Vector3d::Unit(k) : Eigen::Vector3d(-Eigen::Vector3d::Unit(k));
+}
+
+// Area-weighted mean angle (degrees) of the triangles' normals to their nearest axes.
+double mean_axis_angle(const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F) {
+  double sum = 0, area = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d n = triangle_normal(X, F, f);
+    const double a = triangle_area(X, F, f);
+    sum += a * std::acos(std::clamp(n.cwiseAbs().maxCoeff(), 0.0, 1.0));
+    area += a;
+  }
+  return area > 0 ? sum / area * 180 / std::acos(-1.0) : 0;
+}
+
 }  // namespace
 
 TriMesh polycube_surface(const PolycubeMap& pm) {
@@ -329,6 +364,85 @@ TriMesh polycube_surface(const PolycubeMap& pm) {
   for (Eigen::Index f = 0; f < pm.faces.rows(); ++f)
     for (int k = 0; k < 3; ++k) s.F(f, k) = index[pm.faces(f, k)];
   return s;
+}
+
+Status align_to_axes(const TetMesh& tets, const Eigen::MatrixX3i& F, const Eigen::Matrix3d& frame,
+                     const PolycubeAlignParams& p, Eigen::MatrixX3d& V, StageStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  V = tets.V;
+  if (p.rounds < 0 || !(p.weight > 0) || !(p.growth >= 1) || p.smoothing < 0)
+    return Status::error("polycube alignment: rounds and smoothing >= 0, weight > 0 and growth >= 1 expected");
+  const Eigen::MatrixX3d reference = tets.V * frame;
+  if ((tet_volumes(TetMesh{reference, tets.T}).array() <= 0).any()) return Status::error("polycube alignment: a tet is inverted");
+  std::vector<std::vector<int>> beside(F.rows());  // edge neighbours of each triangle
+  for (const auto& [e, fs] : edge_faces_of(F))
+    for (const int a : fs)
+      for (const int b : fs)
+        if (a != b) beside[a].push_back(b);
+  const double depth = mean_edge(reference, F);
+  const CornerMesh tet = tet_corners(TetMesh{reference, tets.T});
+  Eigen::MatrixX3d X = reference;
+  const double before = mean_axis_angle(X, F);
+  // surface edges whose two triangles' normals lie more than 90 degrees apart (a valley closed
+  // into a fold, whose sides the labelling cannot tell apart)
+  auto folds = [&](const Eigen::MatrixX3d& Y) {
+    long long n = 0;
+    for (const auto& [e, fs] : edge_faces_of(F))
+      n += fs.size() == 2 && triangle_normal(Y, F, fs[0]).dot(triangle_normal(Y, F, fs[1])) < 0;
+    return n;
+  };
+  const long long folds_before = folds(X);
+  long long inner = 0, skipped = 0;
+  double w = p.weight;
+  for (int round = 0; round < p.rounds; ++round, w *= p.growth) {
+    // the normals, area-weighted, averaged with their neighbours' `smoothing` times
+    Eigen::MatrixX3d N(F.rows(), 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      N.row(f) = Eigen::RowVector3d(X.row(F(f, 1)) - X.row(F(f, 0))).cross(Eigen::RowVector3d(X.row(F(f, 2)) - X.row(F(f, 0))));
+    Eigen::MatrixX3d unit(F.rows(), 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) unit.row(f) = triangle_normal(X, F, f).transpose();
+    for (int pass = 0; pass < p.smoothing; ++pass) {
+      Eigen::MatrixX3d M = N;
+      for (Eigen::Index f = 0; f < F.rows(); ++f)
+        for (const int g : beside[f])
+          if (unit.row(f).dot(unit.row(g)) > 0.5) M.row(f) += N.row(g);  // not across a crease
+      N = M;
+    }
+    // a prism towards the nearest axis of each, unless the triangle itself faces away from it
+    // (its prism would start inverted)
+    std::vector<int> kept;
+    Eigen::MatrixX3d dir(F.rows(), 3);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d d = nearest_axis(N.row(f).transpose());
+      dir.row(f) = d.transpose();
+      if (triangle_normal(X, F, f).dot(d) > 0.2) kept.push_back(static_cast<int>(f));
+    }
+    Eigen::MatrixX3i Fk(static_cast<Eigen::Index>(kept.size()), 3);
+    Eigen::MatrixX3d Dk(Fk.rows(), 3);
+    for (Eigen::Index i = 0; i < Fk.rows(); ++i) {
+      Fk.row(i) = F.row(kept[static_cast<size_t>(i)]);
+      Dk.row(i) = dir.row(kept[static_cast<size_t>(i)]);
+    }
+    skipped += F.rows() - Fk.rows();
+    CornerMesh cm = tet;
+    add_prism_corners(reference, Fk, Dk, depth, w, cm);
+    inner += untangle(cm, {}, p.options, X).inner;
+  }
+  const long long inverted = (tet_volumes(TetMesh{X, tets.T}).array() <= 0).count();
+  if (inverted == 0) V = X * frame.transpose();
+  if (stats) {
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->add("rounds", p.rounds);
+    stats->add("axis_angle_before", before);
+    stats->add("axis_angle_after", mean_axis_angle(X, F));
+    stats->add("folds_before", static_cast<double>(folds_before));
+    stats->add("folds_after", static_cast<double>(folds(X)));
+    stats->add("skipped_prisms", static_cast<double>(skipped));
+    stats->add("inverted_tets", static_cast<double>(inverted));
+    stats->add("untangle_iterations", static_cast<double>(inner));
+  }
+  if (inverted > 0) return Status::error("polycube alignment: " + std::to_string(inverted) + " tets inverted");
+  return {};
 }
 
 long long snap_to_polycube(const PolycubeMap& pm, const Eigen::MatrixX3d& reference, const std::vector<double>& plane_offset,
@@ -397,7 +511,7 @@ long long snap_to_polycube(const PolycubeMap& pm, const Eigen::MatrixX3d& refere
 }
 
 Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const PolycubeLabeling& lab,
-                          const PolycubeDeformParams& p, PolycubeMap& out, StageStats* stats) {
+                          const PolycubeDeformParams& p, PolycubeMap& out, StageStats* stats, const Eigen::MatrixX3d* start) {
   const auto t0 = std::chrono::steady_clock::now();
   if (lab.label.size() != F.rows()) return Status::error("polycube deformation: one label per surface triangle expected");
   if (!lab.valid()) return Status::error("polycube deformation: the labelling is no polycube (" + lab.problems() + ")");
@@ -454,8 +568,11 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& F, const 
   Slide slide;
   slide.tie = out.plane_of;
   // work in the frame's coordinates, where label l is the axis l / 2
-  Eigen::MatrixX3d X = out.volume.V * lab.frame;
-  const Eigen::MatrixX3d reference = X;
+  const Eigen::MatrixX3d reference = out.volume.V * lab.frame;
+  if (start && start->rows() != nv0) return Status::error("polycube deformation: one start position per vertex expected");
+  Eigen::MatrixX3d X = start ? Eigen::MatrixX3d(splitter.extend(*start) * lab.frame) : reference;
+  if (start && (tet_volumes(TetMesh{X, out.volume.T}).array() <= 0).any())
+    return Status::error("polycube deformation: the start positions invert a tet");
   CornerMesh cm = tet_corners(TetMesh{reference, out.volume.T});
   misfit_degrees(X, Fs, out.face_label, out.turned_labels);
   // Each surface triangle also as a prism towards its label's direction: its barrier keeps the

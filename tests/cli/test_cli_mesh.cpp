@@ -91,6 +91,8 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
   EXPECT_EQ(run("mesh " + model("bear") + " --polycube cube.ply").code, 2) << "--polycube needs --extractor polycube";
   EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-padding 0.6").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-compactness -1").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --polycube-align 8").code, 2) << "--polycube-align needs --extractor polycube";
+  EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-align -1").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --min-bulge 2").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --target-hex 5").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " -o x.stl").code, 2);

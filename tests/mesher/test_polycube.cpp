@@ -227,6 +227,70 @@ TEST(PolycubeDeform, RemeshedSphereWithCylinderHasNoInvertedTet) {
   EXPECT_LT(pm.misfit_deg, 10.0) << "the flattening rounds leave every chart within a few degrees of its plane";
 }
 
+TEST(PolycubeAlign, ARotatedBoxTurnsBackAsAWhole) {
+  // A box turned 25 degrees about z, in the frame x, y, z: its four sides lie 25 degrees from
+  // their nearest axes.  The rounds turn it back without bending it.
+  TriMesh s = test::box_surface(2, 1.5, 1);
+  const double deg = std::acos(-1.0) / 180;
+  s.V = (s.V * Eigen::AngleAxisd(25 * deg, Eigen::Vector3d::UnitZ()).toRotationMatrix().transpose()).eval();
+  TetMesh tets;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  PolycubeAlignParams p;
+  p.rounds = 8;
+  Eigen::MatrixX3d V;
+  StageStats st("align");
+  const Status a = align_to_axes(tets, s.F, Eigen::Matrix3d::Identity(), p, V, &st);
+  ASSERT_TRUE(a.ok()) << a.message();
+  ASSERT_EQ(V.rows(), tets.V.rows());
+  EXPECT_GT(tet_volumes(TetMesh{V, tets.T}).minCoeff(), 0);
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+    EXPECT_GT(triangle_normal(V, s.F, f).cwiseAbs().maxCoeff(), std::cos(3 * deg)) << "triangle " << f;
+  for (int u = 0; u < 8; ++u)
+    for (int v = u + 1; v < 8; ++v)
+      EXPECT_NEAR((V.row(u) - V.row(v)).norm(), (s.V.row(u) - s.V.row(v)).norm(), 0.02) << "corners " << u << ", " << v;
+  double before = -1, after = -1;
+  for (const auto& [key, value] : st.figures) {
+    if (key == "axis_angle_before") before = value;
+    if (key == "axis_angle_after") after = value;
+  }
+  EXPECT_GT(before, 10.0);
+  EXPECT_LT(after, 3.0);
+  // the labelling of the aligned box is exact, and the deformation starts from it
+  PolycubeLabeling lab;
+  ASSERT_TRUE(label_polycube(TriMesh{V.topRows(s.V.rows()), s.F}, Eigen::Matrix3d::Identity(), PolycubeLabelParams{}, lab).ok());
+  EXPECT_EQ(lab.chart_label.size(), 6u);
+  PolycubeMap pm;
+  const Status d = deform_to_polycube(tets, s.F, lab, PolycubeDeformParams{}, pm, nullptr, &V);
+  ASSERT_TRUE(d.ok()) << d.message();
+  EXPECT_EQ(pm.turned_labels, 0);
+  EXPECT_GT(tet_volumes(pm.polycube).minCoeff(), 0);
+  EXPECT_LT(pm.plane_error, 1e-9);
+}
+
+TEST(PolycubeAlign, BadInputIsAnError) {
+  TetMesh tets;
+  const TriMesh s = test::box_surface();
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, tets).ok());
+  Eigen::MatrixX3d V;
+  PolycubeAlignParams p;
+  p.rounds = 2;
+  p.growth = 0.5;
+  EXPECT_FALSE(align_to_axes(tets, s.F, Eigen::Matrix3d::Identity(), p, V).ok());
+  p.growth = 1.5;
+  TetMesh flipped = tets;
+  flipped.T.col(0).swap(flipped.T.col(1));
+  const Status st = align_to_axes(flipped, s.F, Eigen::Matrix3d::Identity(), p, V);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("inverted"), std::string::npos) << st.message();
+  // a start that inverts a tet is refused by the deformation
+  PolycubeLabeling lab;
+  ASSERT_TRUE(label_polycube(s, Eigen::Matrix3d::Identity(), PolycubeLabelParams{}, lab).ok());
+  Eigen::MatrixX3d mirrored = tets.V;
+  mirrored.col(0) *= -1;
+  PolycubeMap pm;
+  EXPECT_FALSE(deform_to_polycube(tets, s.F, lab, PolycubeDeformParams{}, pm, nullptr, &mirrored).ok());
+}
+
 namespace {
 
 // The polycube hex mesh of a closed surface at about n hexes.

@@ -23,6 +23,7 @@
 namespace hexmag {
 
 struct PolycubeParams {
+  PolycubeAlignParams align;  ///< rounds turning the volume towards the axes before the labelling
   PolycubeLabelParams label;
   PolycubeDeformParams deform;
   double h = 0;                    ///< element size in the polycube (0: from target_hexes)

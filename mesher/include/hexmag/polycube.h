@@ -151,8 +151,36 @@ long long snap_to_polycube(const PolycubeMap& pm, const Eigen::MatrixX3d& refere
 
 /// @param[in] tets              the volume (its first surface_vertices vertices are the surface's)
 /// @param[in] surface_faces     its boundary triangles, labelled by `lab`
+/// @param[in] start             nullptr, or positions of tets' vertices to start from (no tet
+///                              inverted; e.g. align_to_axes's); the shapes kept are tets.V's
 /// @return error if a tet stays inverted (the map is then no map) or the labelling is no polycube
 Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& surface_faces, const PolycubeLabeling& lab,
-                          const PolycubeDeformParams& params, PolycubeMap& out, StageStats* stats = nullptr);
+                          const PolycubeDeformParams& params, PolycubeMap& out, StageStats* stats = nullptr,
+                          const Eigen::MatrixX3d* start = nullptr);
+
+/// Rounds that turn a volume towards the frame's axes before it is labelled (after Gregson et
+/// al. 2011's rotations of the normals to their nearest axes, and Huang et al. 2014's
+/// l1-polycube): each surface triangle is a prism towards the axis nearest its present normal,
+/// averaged with its neighbours', by a pull that grows round by round against the
+/// foldover-free shape energy of the tets relative to their original shape (untangle.h; its
+/// barrier keeps every tet positive), and the directions are chosen again each round.  The
+/// energy is blind to rotations, so a part lying across the axes (the magnified bunny's ears)
+/// can turn as a whole, and the labelling then sees normals near their labels.  Experimental:
+/// valleys close into folds, whose sides the labelling makes opposite neighbours, and on the
+/// public models it does not help yet (bench/README.md, session 16).
+struct PolycubeAlignParams {
+  int rounds = 0;              ///< 0: no alignment
+  double weight = 1.0;         ///< the first round's pull, relative to the tets at the surface
+  double growth = 1.5;         ///< per round
+  int smoothing = 3;           ///< passes averaging each triangle's normal with its edge neighbours' (within 60 degrees)
+  UntangleOptions options = shape_options(0.5, 3, 100);  ///< each round's minimization
+};
+
+/// @param[in]  tets  the volume, none inverted
+/// @param[in]  F     its boundary triangles, outward
+/// @param[out] V     the aligned positions of tets' vertices (tets.V when it fails)
+/// @return error if the options are absurd or a tet is inverted
+Status align_to_axes(const TetMesh& tets, const Eigen::MatrixX3i& F, const Eigen::Matrix3d& frame,
+                     const PolycubeAlignParams& params, Eigen::MatrixX3d& V, StageStats* stats = nullptr);
 
 }  // namespace hexmag
