@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
+#include <string>
 
 #include "adapters/cgal_adapters.h"
 #include "hexmag/aabb.h"
@@ -33,6 +35,11 @@ FaceGraph face_graph(const TriMesh& s) {
 }
 
 }  // namespace
+
+double problem_score(const PolycubeLabeling& lab) {
+  return 3.0 * static_cast<double>(lab.opposite_adjacent) + 2.0 * static_cast<double>(lab.bad_corners) +
+         static_cast<double>(lab.few_corner_charts + lab.small_charts);
+}
 
 Eigen::Vector3d label_direction(const Eigen::Matrix3d& frame, int l) {
   return (l % 2 == 0 ? 1.0 : -1.0) * frame.col(l / 2);
@@ -220,6 +227,7 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
     return total;
   };
   remove_teeth();
+  const Eigen::VectorXi cut = out.label;
   polycube_charts(s, p.min_chart_area, out);
   // 2. repair, one chart a round: the smallest offending chart takes the label of its neighbour
   // across the longest shared boundary (a merge), or, beside its opposite, the label its normals
@@ -269,6 +277,81 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
     polycube_charts(s, p.min_chart_area, out);
     // merged charts can leave teeth along their new boundaries
     if (out.valid() && remove_teeth() > 0) polycube_charts(s, p.min_chart_area, out);
+  }
+  // 3. Where that fails (its merges can swallow chart after chart until one or two are left:
+  // the aligned bunny's labelling ended at 1 chart), a search from the graph cut's labelling
+  // again.  Each round takes, of the relabellings of an offending chart to a neighbour's label
+  // or to the label its normals fit best, the one of least problem_score plus the misfit it
+  // adds, even when that is worse than now (a state seen before is not taken again); the best
+  // state met is kept.
+  if (!out.valid() && p.search_rounds > 0) {
+    double total_area = 0;
+    for (Eigen::Index f = 0; f < nf; ++f) total_area += area[f];
+    const PolycubeLabeling greedy = out;
+    out.label = cut;
+    polycube_charts(s, p.min_chart_area, out);
+    auto key = [&](const Eigen::VectorXi& l) { return std::string(reinterpret_cast<const char*>(l.data()), sizeof(int) * l.size()); };
+    std::set<std::string> seen{key(out.label)};
+    PolycubeLabeling best = out;
+    double best_score = problem_score(out), misfit_now = 0;
+    int searched = 0;
+    for (int round = 0; round < p.search_rounds && !out.valid(); ++round) {
+      const int nc = static_cast<int>(out.chart_label.size());
+      std::vector<std::set<int>> beside(nc);
+      for (const auto& [a, b] : g.pairs)
+        if (const int ca = out.chart[a], cb = out.chart[b]; ca != cb) {
+          beside[ca].insert(cb);
+          beside[cb].insert(ca);
+        }
+      std::vector<Eigen::Vector3d> normal_sum(nc, Eigen::Vector3d::Zero());
+      for (Eigen::Index f = 0; f < nf; ++f) normal_sum[out.chart[f]] += area[f] * n[f];
+      std::vector<int> offending;
+      for (int c = 0; c < nc; ++c)
+        if (out.chart_offends[c]) offending.push_back(c);
+      std::sort(offending.begin(), offending.end(), [&](int a, int b) { return out.chart_area[a] < out.chart_area[b]; });
+      if (offending.size() > 16) offending.resize(16);
+      double pick = std::numeric_limits<double>::infinity(), pick_misfit = 0;
+      PolycubeLabeling next;
+      for (const int c : offending) {
+        std::set<int> labels;
+        for (const int d : beside[c]) labels.insert(out.chart_label[d]);
+        int fit = 0;
+        for (int l = 1; l < 6; ++l)
+          if (normal_sum[c].dot(label_direction(frame, l)) > normal_sum[c].dot(label_direction(frame, fit))) fit = l;
+        labels.insert(fit);
+        labels.erase(out.chart_label[c]);
+        for (const int l : labels) {
+          PolycubeLabeling trial = out;
+          for (Eigen::Index f = 0; f < nf; ++f)
+            if (out.chart[f] == c) trial.label[f] = l;
+          if (seen.count(key(trial.label))) continue;
+          polycube_charts(s, p.min_chart_area, trial);
+          // the misfit of the labels, area-weighted 1 - n.d as a fraction of the surface,
+          // counted from the graph cut's
+          const double misfit =
+              misfit_now + normal_sum[c].dot(label_direction(frame, out.chart_label[c]) - label_direction(frame, l)) / total_area;
+          const double score = problem_score(trial) + p.search_misfit_weight * misfit;
+          if (score < pick) {
+            pick = score;
+            pick_misfit = misfit;
+            next = std::move(trial);
+          }
+        }
+      }
+      if (!(pick < std::numeric_limits<double>::infinity())) break;
+      out = std::move(next);
+      misfit_now = pick_misfit;
+      seen.insert(key(out.label));
+      ++searched;
+      if (out.valid() || problem_score(out) < best_score) {
+        best = out;
+        best_score = problem_score(out);
+      }
+    }
+    const int repairs = greedy.repairs + searched;
+    out = best.valid() || best_score < problem_score(greedy) ? best : greedy;
+    out.repairs = repairs;
+    if (stats) stats->add("search_rounds", searched);
   }
   if (stats) {
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -146,17 +146,19 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
 }
 
 TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
-  // Without the graph cut's compactness the labelling of the magnified bear keeps charts of
-  // opposite labels side by side through its repairs (the polycube itself now succeeds on the
-  // bear; its deformation kept one tet inverted until session 13): the grid makes the mesh, and
-  // the report names the polycube's failure.
+  // Without the graph cut's compactness the magnified bear's labelling keeps charts of
+  // opposite labels side by side through its greedy repairs. The search then makes it valid
+  // (session 16), but its 40 charts do not deform: 32 tets stay inverted. (With the default
+  // compactness the polycube succeeds on the bear.) The grid makes the mesh, and the report
+  // names the polycube's failure.
   const std::string out = test::tmp_path("bear_pc.vtu");
   const CliRun c = run("mesh " + model("bear") + " --extractor polycube --polycube-compactness 0 --target-hex 3000 -o " + out);
   ASSERT_EQ(c.code, 0) << c.err;
   const nlohmann::json j = read_json(test::tmp_path("bear_pc.report.json"));
   EXPECT_EQ(j["extractor_asked"].get<std::string>(), "polycube");
   EXPECT_EQ(j["extractor"].get<std::string>(), "grid");
-  EXPECT_NE(j["polycube_failure"].get<std::string>().find("polycube labelling"), std::string::npos);
+  EXPECT_NE(j["polycube_failure"].get<std::string>().find("polycube deformation"), std::string::npos)
+      << j["polycube_failure"].get<std::string>();
   EXPECT_TRUE(j["success"].get<bool>());
   EXPECT_NE(c.out.find("the grid extractor runs instead"), std::string::npos) << c.out;
 }

@@ -115,6 +115,31 @@ TEST(PolycubeLabel, NoTriangleIsLeftAsATooth) {
   EXPECT_EQ(teeth, 0);
 }
 
+TEST(PolycubeLabel, TheSearchAloneRepairsTheBear) {
+  // The bear's graph cut needs 6 greedy repairs; with none allowed the search must make the
+  // labelling valid by itself, with every chart still near its label.
+  TriMesh raw;
+  ASSERT_TRUE(read_surface(test::data_dir() + "/meshes/bear.off", raw).ok());
+  Segmentation seg;
+  ASSERT_TRUE(segment_surface(raw, SegmentParams{}, seg).ok());
+  const TriMesh& s = seg.surface;
+  PolycubeLabelParams p;
+  p.max_repair_rounds = 0;
+  p.search_rounds = 0;
+  PolycubeLabeling lab;
+  EXPECT_FALSE(label_polycube(s, volume_principal_axes(s), p, lab).ok()) << "the graph cut alone is no polycube";
+  const double unrepaired = problem_score(lab);
+  EXPECT_GT(unrepaired, 0);
+  p.search_rounds = 40;
+  StageStats st("label");
+  const Status ok = label_polycube(s, volume_principal_axes(s), p, lab, &st);
+  ASSERT_TRUE(ok.ok()) << ok.message();
+  EXPECT_TRUE(lab.valid());
+  EXPECT_EQ(problem_score(lab), 0);
+  EXPECT_GT(lab.repairs, 0);
+  EXPECT_LT(worst_chart_angle(s, lab), 60.0);
+}
+
 TEST(PolycubeLabel, InvalidLabellingsAreCounted) {
   // one of the box's two top triangles labelled -Z: two opposite charts side by side
   const TriMesh s = test::box_surface(1, 1, 1);

@@ -8,7 +8,7 @@
 /// only if no chart touches a chart of the opposite label, every corner (a vertex where three
 /// or more charts meet) joins exactly three charts of three different axes, and every chart has
 /// at least four corners; the labelling checks this and repairs what it can by relabelling the
-/// offending charts.
+/// offending charts, greedily first and, where that fails, by a search (search_rounds).
 #include <string>
 #include <vector>
 
@@ -30,6 +30,14 @@ struct PolycubeLabelParams {
   double compactness = 1.0;
   double min_chart_area = 0.002;  ///< charts under this fraction of the surface area are merged
   int max_repair_rounds = 30;
+  /// Rounds of the search that runs when the greedy repair fails (0: none).  It starts from the
+  /// graph cut's labelling again.  Each round relabels one of the smallest offending charts to a
+  /// neighbour's label or to the label its normals fit best, taking the relabelling of least
+  /// problem_score plus search_misfit_weight times the labels' misfit (area-weighted 1 - n.d
+  /// added, as a fraction of the surface).  It takes it even when that is worse, but never a
+  /// labelling already seen, and keeps the best one it meets.
+  int search_rounds = 40;
+  double search_misfit_weight = 4.0;
 };
 
 struct PolycubeLabeling {
@@ -61,6 +69,10 @@ Eigen::MatrixX3i polycube_label_colours(const Eigen::VectorXi& label);
 /// The principal axes of the volume a closed, outward surface encloses (its second moments, by
 /// the divergence theorem), largest spread first, as the columns of a rotation.
 Eigen::Matrix3d volume_principal_axes(const TriMesh& surface);
+
+/// How far a labelling is from a polycube: 3 per pair of opposite neighbours, 2 per bad corner,
+/// 1 per chart with fewer than four corners or too small (0 when valid).
+double problem_score(const PolycubeLabeling& lab);
 
 /// Charts, corners and the validity counts of `lab.label` on `surface`.
 void polycube_charts(const TriMesh& surface, double min_chart_area, PolycubeLabeling& lab);
