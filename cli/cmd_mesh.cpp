@@ -73,7 +73,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
       .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
       .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none); charts bounded by creases get none", "0.3")
-      .option("polycube-align", "N", "experimental, with --extractor polycube: rounds turning the magnified volume towards the axes before the labelling (8: the magnified elephant's deformation leaves 814 tets inverted instead of 6,633, but the labelling of the magnified bear fails and the magnified bunny keeps 2,260; see bench/README.md) (0: none)", "0")
+      .option("polycube-align", "N", "experimental, with --extractor polycube: rounds turning the magnified volume towards the axes before the labelling (8: bunny00 --roi none gives 0.18/0.87 and keeps more of its ears; the magnified bunny, bear and elephant still fail in the deformation; see bench/README.md) (0: none)", "0")
       .option("polycube-compactness", "F",
               "with --extractor polycube: cost of chart boundaries against normal misfit in the labelling's graph cut (bunny00 --roi none: 4 tets left inverted by the deformation at 0.7, 7 at 1; see bench/README.md)",
               "1")
