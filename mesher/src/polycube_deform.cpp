@@ -372,6 +372,8 @@ Status align_to_axes(const TetMesh& tets, const Eigen::MatrixX3i& F, const Eigen
   V = tets.V;
   if (p.rounds < 0 || !(p.weight > 0) || !(p.growth >= 1) || p.smoothing < 0)
     return Status::error("polycube alignment: rounds and smoothing >= 0, weight > 0 and growth >= 1 expected");
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= tets.V.rows()))
+    return Status::error("polycube alignment: a surface triangle is not on the tets");
   const Eigen::MatrixX3d reference = tets.V * frame;
   if ((tet_volumes(TetMesh{reference, tets.T}).array() <= 0).any()) return Status::error("polycube alignment: a tet is inverted");
   std::vector<std::vector<int>> beside(F.rows());  // edge neighbours of each triangle

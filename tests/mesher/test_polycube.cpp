@@ -302,6 +302,9 @@ TEST(PolycubeAlign, BadInputIsAnError) {
   p.growth = 0.5;
   EXPECT_FALSE(align_to_axes(tets, s.F, Eigen::Matrix3d::Identity(), p, V).ok());
   p.growth = 1.5;
+  Eigen::MatrixX3i off = s.F;
+  off(0, 0) = static_cast<int>(tets.V.rows());
+  EXPECT_FALSE(align_to_axes(tets, off, Eigen::Matrix3d::Identity(), p, V).ok()) << "a triangle off the tets";
   TetMesh flipped = tets;
   flipped.T.col(0).swap(flipped.T.col(1));
   const Status st = align_to_axes(flipped, s.F, Eigen::Matrix3d::Identity(), p, V);
