@@ -45,6 +45,13 @@ Eigen::Vector3d label_direction(const Eigen::Matrix3d& frame, int l) {
   return (l % 2 == 0 ? 1.0 : -1.0) * frame.col(l / 2);
 }
 
+int nearest_label(const Eigen::Matrix3d& frame, const Eigen::Vector3d& n) {
+  int best = 0;
+  for (int l = 1; l < 6; ++l)
+    if (n.dot(label_direction(frame, l)) > n.dot(label_direction(frame, best))) best = l;
+  return best;
+}
+
 Eigen::MatrixX3i polycube_label_colours(const Eigen::VectorXi& label) {
   static const int kColour[6][3] = {{220, 50, 50}, {120, 20, 20}, {50, 200, 50}, {20, 100, 20}, {60, 90, 230}, {20, 30, 120}};
   Eigen::MatrixX3i colours(label.size(), 3);
@@ -315,10 +322,7 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
       for (const int c : offending) {
         std::set<int> labels;
         for (const int d : beside[c]) labels.insert(out.chart_label[d]);
-        int fit = 0;
-        for (int l = 1; l < 6; ++l)
-          if (normal_sum[c].dot(label_direction(frame, l)) > normal_sum[c].dot(label_direction(frame, fit))) fit = l;
-        labels.insert(fit);
+        labels.insert(nearest_label(frame, normal_sum[c]));
         labels.erase(out.chart_label[c]);
         for (const int l : labels) {
           PolycubeLabeling trial = out;

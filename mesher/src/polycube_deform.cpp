@@ -328,13 +328,6 @@ void add_label_prisms(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i&
   add_prism_corners(reference, F, dir, mean_edge(reference, F), weight, cm);
 }
 
-// The unit direction +-e_k of the largest component of n (ties to the lower axis).
-Eigen::Vector3d nearest_axis(const Eigen::Vector3d& n) {
-  Eigen::Index k = 0;
-  n.cwiseAbs().maxCoeff(&k);
-  return n[k] >= 0 ? Eigen::Vector3d::Unit(k) : Eigen::Vector3d(-Eigen::Vector3d::Unit(k));
-}
-
 // Area-weighted mean angle (degrees) of the triangles' normals to their nearest axes.
 double mean_axis_angle(const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F) {
   double sum = 0, area = 0;
@@ -374,10 +367,12 @@ Status align_to_axes(const TetMesh& tets, const Eigen::MatrixX3i& F, const Eigen
     return Status::error("polycube alignment: rounds and smoothing >= 0, weight > 0 and growth >= 1 expected");
   if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= tets.V.rows()))
     return Status::error("polycube alignment: a surface triangle is not on the tets");
-  const Eigen::MatrixX3d reference = tets.V * frame;
+  const Eigen::MatrixX3d reference = tets.V * frame;  // in the frame's coordinates, whose axes are:
+  const Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
   if ((tet_volumes(TetMesh{reference, tets.T}).array() <= 0).any()) return Status::error("polycube alignment: a tet is inverted");
+  const auto edge_faces = edge_faces_of(F);
   std::vector<std::vector<int>> beside(F.rows());  // edge neighbours of each triangle
-  for (const auto& [e, fs] : edge_faces_of(F))
+  for (const auto& [e, fs] : edge_faces)
     for (const int a : fs)
       for (const int b : fs)
         if (a != b) beside[a].push_back(b);
@@ -389,7 +384,7 @@ Status align_to_axes(const TetMesh& tets, const Eigen::MatrixX3i& F, const Eigen
   // into a fold, whose sides the labelling cannot tell apart)
   auto folds = [&](const Eigen::MatrixX3d& Y) {
     long long n = 0;
-    for (const auto& [e, fs] : edge_faces_of(F))
+    for (const auto& [e, fs] : edge_faces)
       n += fs.size() == 2 && triangle_normal(Y, F, fs[0]).dot(triangle_normal(Y, F, fs[1])) < 0;
     return n;
   };
@@ -412,18 +407,16 @@ Status align_to_axes(const TetMesh& tets, const Eigen::MatrixX3i& F, const Eigen
     }
     // a prism towards the nearest axis of each, unless the triangle itself faces away from it
     // (its prism would start inverted)
-    std::vector<int> kept;
-    Eigen::MatrixX3d dir(F.rows(), 3);
+    std::vector<std::pair<int, Eigen::Vector3d>> kept;  // triangle, direction
     for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      const Eigen::Vector3d d = nearest_axis(N.row(f).transpose());
-      dir.row(f) = d.transpose();
-      if (triangle_normal(X, F, f).dot(d) > 0.2) kept.push_back(static_cast<int>(f));
+      const Eigen::Vector3d d = label_direction(axes, nearest_label(axes, N.row(f).transpose()));
+      if (unit.row(f).dot(d.transpose()) > 0.2) kept.emplace_back(static_cast<int>(f), d);
     }
     Eigen::MatrixX3i Fk(static_cast<Eigen::Index>(kept.size()), 3);
     Eigen::MatrixX3d Dk(Fk.rows(), 3);
     for (Eigen::Index i = 0; i < Fk.rows(); ++i) {
-      Fk.row(i) = F.row(kept[static_cast<size_t>(i)]);
-      Dk.row(i) = dir.row(kept[static_cast<size_t>(i)]);
+      Fk.row(i) = F.row(kept[static_cast<size_t>(i)].first);
+      Dk.row(i) = kept[static_cast<size_t>(i)].second.transpose();
     }
     skipped += F.rows() - Fk.rows();
     CornerMesh cm = tet;

@@ -24,6 +24,9 @@ inline int opposite_label(int l) { return l ^ 1; }
 /// The unit direction of label l in `frame` (its columns are the X, Y, Z axes).
 Eigen::Vector3d label_direction(const Eigen::Matrix3d& frame, int l);
 
+/// The label whose direction in `frame` lies nearest n (the first of equals).
+int nearest_label(const Eigen::Matrix3d& frame, const Eigen::Vector3d& n);
+
 struct PolycubeLabelParams {
   /// Cost of a chart boundary per mean edge length, against the normal misfit 1 - n.d per mean
   /// triangle area: larger values give fewer, more compact charts.
