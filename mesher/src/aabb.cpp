@@ -205,7 +205,12 @@ std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::Matri
 
 std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::function<bool(int)>& member,
                                  const std::function<bool(int, int)>& joins, int* count) {
-  const auto edge_faces = edge_faces_of(F);
+  return face_components(F, edge_faces_of(F), member, joins, count);
+}
+
+std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::map<std::pair<int, int>, std::vector<int>>& edge_faces,
+                                 const std::function<bool(int)>& member, const std::function<bool(int, int)>& joins,
+                                 int* count) {
   std::vector<int> comp(F.rows(), -1);
   int next = 0;
   std::vector<int> stack;

@@ -17,16 +17,18 @@ namespace hexmag {
 
 namespace {
 
-// The interior edges of a closed surface as face pairs, with their lengths.
+// The interior edges of a closed surface as face pairs, with their lengths, and the faces
+// round every edge.
 struct FaceGraph {
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
   std::vector<double> length;
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
 };
 
 FaceGraph face_graph(const TriMesh& s) {
-  const auto edge_faces = edge_faces_of(s.F);
   FaceGraph g;
-  for (const auto& [e, fs] : edge_faces) {
+  g.edge_faces = edge_faces_of(s.F);
+  for (const auto& [e, fs] : g.edge_faces) {
     if (fs.size() != 2) continue;
     g.pairs.emplace_back(static_cast<std::size_t>(fs[0]), static_cast<std::size_t>(fs[1]));
     g.length.push_back((s.V.row(e.first) - s.V.row(e.second)).norm());
@@ -98,13 +100,16 @@ std::string PolycubeLabeling::problems() const {
   return s;
 }
 
-void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& lab) {
+namespace {
+
+// polycube_charts on the surface's graph made beforehand (the repair and the search ask many
+// times).
+void charts_on(const TriMesh& s, const FaceGraph& g, double min_chart_area, PolycubeLabeling& lab) {
   const Eigen::Index nf = s.F.rows();
-  const FaceGraph g = face_graph(s);
   // charts: edge-connected triangles of one label, numbered by their first triangle
   int nc = 0;
   const std::vector<int> chart = face_components(
-      s.F, [](int) { return true; }, [&](int f, int h) { return lab.label[h] == lab.label[f]; }, &nc);
+      s.F, g.edge_faces, [](int) { return true; }, [&](int f, int h) { return lab.label[h] == lab.label[f]; }, &nc);
   lab.chart = Eigen::Map<const Eigen::VectorXi>(chart.data(), nf);
   lab.chart_label.assign(nc, -1);
   lab.chart_area.assign(nc, 0);
@@ -158,6 +163,12 @@ void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& 
     lab.small_charts += small;
     if (few || small || lab.chart_beside_opposite[c]) lab.chart_offends[c] = 1;
   }
+}
+
+}  // namespace
+
+void polycube_charts(const TriMesh& s, double min_chart_area, PolycubeLabeling& lab) {
+  charts_on(s, face_graph(s), min_chart_area, lab);
 }
 
 Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const PolycubeLabelParams& p, PolycubeLabeling& out,
@@ -235,7 +246,7 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
   };
   remove_teeth();
   const Eigen::VectorXi cut = out.label;
-  polycube_charts(s, p.min_chart_area, out);
+  charts_on(s, g, p.min_chart_area, out);
   // 2. repair, one chart a round: the smallest offending chart takes the label of its neighbour
   // across the longest shared boundary (a merge), or, beside its opposite, the label its normals
   // fit best among those no neighbour opposes
@@ -281,9 +292,9 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
     for (Eigen::Index f = 0; f < nf; ++f)
       if (out.chart[f] == worst) out.label[f] = to;
     ++out.repairs;
-    polycube_charts(s, p.min_chart_area, out);
+    charts_on(s, g, p.min_chart_area, out);
     // merged charts can leave teeth along their new boundaries
-    if (out.valid() && remove_teeth() > 0) polycube_charts(s, p.min_chart_area, out);
+    if (out.valid() && remove_teeth() > 0) charts_on(s, g, p.min_chart_area, out);
   }
   // 3. Where that fails (its merges can swallow chart after chart until one or two are left:
   // the aligned bunny's labelling ended at 1 chart), a search from the graph cut's labelling
@@ -296,7 +307,7 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
     for (Eigen::Index f = 0; f < nf; ++f) total_area += area[f];
     const PolycubeLabeling greedy = out;
     out.label = cut;
-    polycube_charts(s, p.min_chart_area, out);
+    charts_on(s, g, p.min_chart_area, out);
     auto key = [&](const Eigen::VectorXi& l) { return std::string(reinterpret_cast<const char*>(l.data()), sizeof(int) * l.size()); };
     std::set<std::string> seen{key(out.label)};
     PolycubeLabeling best = out;
@@ -329,7 +340,7 @@ Status label_polycube(const TriMesh& s, const Eigen::Matrix3d& frame, const Poly
           for (Eigen::Index f = 0; f < nf; ++f)
             if (out.chart[f] == c) trial.label[f] = l;
           if (seen.count(key(trial.label))) continue;
-          polycube_charts(s, p.min_chart_area, trial);
+          charts_on(s, g, p.min_chart_area, trial);
           // the misfit of the labels, area-weighted 1 - n.d as a fraction of the surface,
           // counted from the graph cut's
           const double misfit =

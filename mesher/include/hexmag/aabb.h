@@ -34,6 +34,11 @@ std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::Matri
 std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::function<bool(int)>& member,
                                  const std::function<bool(int, int)>& joins, int* count = nullptr);
 
+/// As above, with F's edge_faces_of made beforehand (for callers that ask many times).
+std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::map<std::pair<int, int>, std::vector<int>>& edge_faces,
+                                 const std::function<bool(int)>& member, const std::function<bool(int, int)>& joins,
+                                 int* count = nullptr);
+
 /// Median-split bounding-volume hierarchy over items given by their boxes; leaves hold at most
 /// 4 items, split along the widest spread of the items' centres.
 struct BoxTree {
