@@ -181,19 +181,20 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   if (!(p.padding >= 0 && p.padding < 0.5)) return finish(Status::error("polycube extractor: padding must lie in [0, 0.5)"));
   // 1. labelling and deformation
   const Eigen::Matrix3d frame = p.principal_axes ? volume_principal_axes(surface) : Eigen::Matrix3d::Identity();
-  Eigen::MatrixX3d aligned = tets.V;
-  StageStats al("align");
-  if (p.align.rounds > 0) {
+  const bool align = p.align.rounds > 0;
+  Eigen::MatrixX3d aligned;
+  if (align) {
+    StageStats al("align");
     const Status a = align_to_axes(tets, surface.F, frame, p.align, aligned, &al);
     if (stats)
       for (const auto& [key, value] : al.figures) stats->add("align_" + key, value);
     if (!a) return finish(Status::error("polycube extractor: " + a.message()));
   }
-  const TriMesh labelled{aligned.topRows(surface.V.rows()), surface.F};
-  Status s = label_polycube(labelled, frame, p.label, out.labeling);
+  const TriMesh aligned_surface = align ? TriMesh{aligned.topRows(surface.V.rows()), surface.F} : TriMesh{};
+  Status s = label_polycube(align ? aligned_surface : surface, frame, p.label, out.labeling);
   if (!s) return finish(Status::error("polycube extractor: " + s.message()));
   StageStats def("deform");
-  s = deform_to_polycube(tets, surface.F, out.labeling, p.deform, out.map, &def, p.align.rounds > 0 ? &aligned : nullptr);
+  s = deform_to_polycube(tets, surface.F, out.labeling, p.deform, out.map, &def, align ? &aligned : nullptr);
   if (stats)
     for (const auto& [key, value] : def.figures) stats->add("deform_" + key, value);
   if (!s) {

@@ -181,8 +181,8 @@ Status deform_to_polycube(const TetMesh& tets, const Eigen::MatrixX3i& surface_f
 /// barrier keeps every tet positive), and the directions are chosen again each round.  The
 /// energy is blind to rotations, so a part lying across the axes (the magnified bunny's ears)
 /// can turn as a whole, and the labelling then sees normals near their labels.  Experimental:
-/// valleys close into folds, whose sides the labelling makes opposite neighbours, and on the
-/// public models it does not help yet (bench/README.md, session 16).
+/// valleys close into folds, whose sides the labelling makes opposite neighbours, and of the
+/// public models only the unmagnified bunny00 gains, at 6 rounds (bench/README.md, session 16).
 struct PolycubeAlignParams {
   int rounds = 0;              ///< 0: no alignment
   double weight = 1.0;         ///< the first round's pull, relative to the tets at the surface
