@@ -73,7 +73,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
       .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
       .option("polycube-padding", "F", "with --extractor polycube: depth of the padding layer in elements (0: none); charts bounded by creases get none", "0.3")
-      .option("polycube-align", "N", "experimental, with --extractor polycube: rounds turning the magnified volume towards the axes before the labelling (8: bunny00 --roi none gives 0.18/0.87 and keeps more of its ears; the magnified bunny, bear and elephant still fail in the deformation; see bench/README.md) (0: none)", "0")
+      .option("polycube-align", "N", "experimental, with --extractor polycube: rounds turning the magnified volume towards the axes before the labelling, for every polycube (0: none, and the retry below)", "0")
+      .option("polycube-retry-align", "N", "with --extractor polycube and --polycube-align 0: when the polycube's mesh is valid but its least scaled Jacobian is under --polycube-retry-below, a second polycube after N alignment rounds, and the mesh with the greater least scaled Jacobian is kept (bunny00 --roi none: 0.166, then 0.232 with 6; see bench/README.md) (0: no second polycube)", "6")
+      .option("polycube-retry-below", "F", "the least scaled Jacobian under which the second polycube is made (issue 8's bound)", "0.2")
       .option("polycube-compactness", "F",
               "with --extractor polycube: cost of chart boundaries against normal misfit in the labelling's graph cut (bunny00 --roi none: 4 tets left inverted by the deformation at 0.7, 7 at 1; see bench/README.md)",
               "1")
@@ -109,6 +111,10 @@ int cmd_mesh(int argc, char** argv) {
   const double polycube_compactness = args.number("polycube-compactness", 0.0, 1000.0);
   const int polycube_align = static_cast<int>(args.integer("polycube-align", 0, 100));
   if (polycube_align > 0 && extractor != "polycube") throw UsageError("--polycube-align needs --extractor polycube");
+  const int polycube_retry_align = static_cast<int>(args.integer("polycube-retry-align", 0, 100));
+  const double polycube_retry_below = args.number("polycube-retry-below", -1.0, 1.0);
+  for (const char* o : {"polycube-retry-align", "polycube-retry-below"})
+    if (args.has(o) && extractor != "polycube") throw UsageError(std::string("--") + o + " needs --extractor polycube");
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);
@@ -168,6 +174,8 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube.padding = polycube_padding;
   pp.polycube.label.compactness = polycube_compactness;
   pp.polycube.align.rounds = polycube_align;
+  pp.polycube_retry_align = polycube_retry_align;
+  pp.polycube_retry_below = polycube_retry_below;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
@@ -241,6 +249,7 @@ int cmd_mesh(int argc, char** argv) {
                    {"extractor", res.extractor},
                    {"extractor_asked", extractor},
                    {"polycube_failure", res.polycube_failure},
+                   {"polycube_align_rounds", res.polycube_align},
                    {"segments", seg.segments.size()},
                    {"quality", to_json(q)},
                    {"rois", rois_json(vm)},

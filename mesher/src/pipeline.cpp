@@ -73,27 +73,52 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
   if (p.extractor != "grid" && p.extractor != "polycube")
     return Status::error("pipeline: unknown extractor '" + p.extractor + "' (grid or polycube)");
   if (p.extractor == "polycube") {
-    say("extracting the hex mesh through the polycube");
-    StageStats ex("extract polycube");
-    PolycubeParams pp = p.polycube;
-    pp.target_hexes = p.grid.target_hexes;
-    const Status ps = extract_polycube(out.vm.deformed, out.deformed_surface, pp, out.polycube, &ex);
-    if (ps) {
+    // @return true when the polycube's mesh is valid (out holds it), false when it failed (out's
+    // polycube_failure says why) or a stage failed outright (s)
+    auto polycube = [&](const PolycubeParams& pp) {
+      say("extracting the hex mesh through the polycube");
+      StageStats ex("extract polycube");
+      const Status ps = extract_polycube(out.vm.deformed, out.deformed_surface, pp, out.polycube, &ex);
+      ex.add("align_rounds", pp.align.rounds);
+      if (!ps) {
+        out.polycube_failure = ps.message();
+        st.push_back(ex);
+        return false;
+      }
       out.grid = out.polycube.hex;
       st.push_back(ex);
-      if (finish("the polycube", true, p.polycube_optimize) && s && out.optimized) {
-        out.extractor = "polycube";
+      out.polycube_align = pp.align.rounds;
+      if (finish("the polycube", true, p.polycube_optimize) && s && out.optimized) return true;
+      if (s) out.polycube_failure = out.optimized.message();
+      return false;
+    };
+    PolycubeParams pp = p.polycube;
+    pp.target_hexes = p.grid.target_hexes;
+    if (polycube(pp)) {
+      out.extractor = "polycube";
+      const double least = scaled_jacobian(out.mesh).minCoeff();
+      if (least >= p.polycube_retry_below || pp.align.rounds > 0 || p.polycube_retry_align <= 0) return {};
+      st.back().warn("the polycube's least scaled Jacobian is " + std::to_string(least) + ": a second polycube with " +
+                     std::to_string(p.polycube_retry_align) + " alignment rounds follows");
+      PipelineResult first = out;
+      pp.align.rounds = p.polycube_retry_align;
+      const bool second = polycube(pp);
+      if (!s) return s;
+      const double least2 = second ? scaled_jacobian(out.mesh).minCoeff() : -1;
+      if (second && least2 > least) {
+        st.back().warn("the aligned polycube's mesh is kept (least scaled Jacobian " + std::to_string(least2) + ")");
         return {};
       }
-      if (!s) return s;
-      out.polycube_failure = out.optimized.message();
-    } else {
-      out.polycube_failure = ps.message();
-      st.push_back(ex);
+      const std::string why = second ? "reaches " + std::to_string(least2) : "failed (" + out.polycube_failure + ")";
+      out = std::move(first);
+      st.back().warn("the first polycube's mesh is kept: the aligned one " + why);
+      return {};
     }
+    if (!s) return s;
     st.back().warn("the polycube extractor failed (" + out.polycube_failure + "): the grid extractor runs instead");
   }
   out.extractor = "grid";
+  out.polycube_align = 0;
   for (size_t a = 0; a < p.core_offsets.size(); ++a) {
     GridParams gp = p.grid;
     gp.core_offset = p.core_offsets[a];

@@ -93,6 +93,9 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
   EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-compactness -1").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --polycube-align 8").code, 2) << "--polycube-align needs --extractor polycube";
   EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-align -1").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --polycube-retry-align 6").code, 2) << "needs --extractor polycube";
+  EXPECT_EQ(run("mesh " + model("bear") + " --polycube-retry-below 0.3").code, 2) << "needs --extractor polycube";
+  EXPECT_EQ(run("mesh " + model("bear") + " --extractor polycube --polycube-retry-below 2").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --min-bulge 2").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --target-hex 5").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " -o x.stl").code, 2);
@@ -145,6 +148,30 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   EXPECT_EQ(test::read_file(again), test::read_file(test::tmp_path("swc_polycube.vtu")));
 }
 
+TEST(CliMesh, TheSecondPolycubeIsKeptOnlyWhenItsMeshIsBetter) {
+  // Asked to retry under 0.99, the pipeline makes the sphere with cylinder's polycube twice,
+  // the second after alignment rounds, and keeps the mesh of the greater least scaled Jacobian.
+  const std::string off = test::tmp_path("swc_retry.off"), out = test::tmp_path("swc_retry.vtu");
+  ASSERT_EQ(run("shape sphere_with_cylinder -o " + off).code, 0);
+  const CliRun c = run("mesh " + off + " --roi none --target-hex 1000 --faces 3000 --extractor polycube --polycube-retry-below 0.99 -o " + out);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(test::tmp_path("swc_retry.report.json"));
+  ASSERT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  // the two polycubes' stages, each followed by its optimizers'
+  std::vector<double> rounds, least;
+  for (const auto& st : j["stages"]) {
+    if (st["name"] == "extract polycube") rounds.push_back(st["sizes"]["align_rounds"].get<double>());
+    if (st["name"] == "optimize") least.push_back(st["sizes"]["min_sj"].get<double>());
+  }
+  ASSERT_EQ(rounds, (std::vector<double>{0, 6})) << c.out;
+  ASSERT_EQ(least.size(), 2u) << c.out;
+  const size_t kept = least[1] > least[0] ? 1 : 0;
+  EXPECT_EQ(j["polycube_align_rounds"].get<int>(), static_cast<int>(rounds[kept]));
+  EXPECT_NEAR(j["quality"]["min_scaled_jacobian"].get<double>(), least[kept], 1e-9);
+  EXPECT_NE(c.out.find(kept ? "the aligned polycube's mesh is kept" : "the first polycube's mesh is kept"), std::string::npos) << c.out;
+  EXPECT_TRUE(j["success"].get<bool>());
+}
+
 TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
   // Without the graph cut's compactness the magnified bear's labelling keeps charts of
   // opposite labels side by side through its greedy repairs. The search then makes it valid
@@ -164,21 +191,22 @@ TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
 }
 
 TEST(CliMeshSlow, Bunny00ThroughThePolycubeWithoutMagnification) {
-  // Issue 8's bunny00 --roi none at the default 10,000 hexes (about 4 minutes).  The
-  // magnified-space untangling leaves 5 hexes inverted, the rescue's first round 1, its second
-  // none (before session 14 a single round left 1 and the grid ran instead).  Measured: 10,084
-  // hexes, 0.166 / 0.873, 54 base-complex components against the grid's 11,358; Hausdorff
-  // 120 per mille, since the unmagnified ears are thinner than the elements and the polycube
-  // squeezes them to a column.
+  // Issue 8's bunny00 --roi none at the default 10,000 hexes (about 3.5 minutes).  The first
+  // polycube's mesh is valid but under issue 8's 0.2 (10,084 hexes, 0.166 / 0.873, 54
+  // base-complex components), so a second polycube is made after 6 alignment rounds, and its
+  // mesh is kept: 10,336 hexes, 0.232 / 0.879, 62 components (the grid's: 11,358).  The
+  // Hausdorff distance is about 73 per mille, since the unmagnified ears are thinner than the
+  // elements and the polycube squeezes them.
   const std::string out = test::tmp_path("bunny_pc.vtu");
   const CliRun c = run("mesh " + model("bunny00") + " --extractor polycube --roi none -o " + out);
   ASSERT_EQ(c.code, 0) << c.err;
   const nlohmann::json j = read_json(test::tmp_path("bunny_pc.report.json"));
   EXPECT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  EXPECT_EQ(j["polycube_align_rounds"].get<int>(), 6);
   EXPECT_TRUE(j["success"].get<bool>());
   const auto& q = j["quality"];
   EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
-  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.1);
+  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.2);  // issue 8's bound
   EXPECT_GT(q["avg_scaled_jacobian"].get<double>(), 0.85);
   EXPECT_LT(q["base_complex_components"].get<long long>(), 100);
 }

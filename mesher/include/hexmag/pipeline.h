@@ -31,6 +31,14 @@ struct PipelineParams {
   /// an inverted hex, the grid extractor runs instead and the stage says why.
   std::string extractor = "grid";
   PolycubeParams polycube;
+  /// A second polycube when the first, made without alignment (polycube.align.rounds 0), gives
+  /// a valid mesh whose least scaled Jacobian is under polycube_retry_below: the volume is first
+  /// turned towards the axes for polycube_retry_align rounds (align_to_axes), and the mesh with
+  /// the greater least scaled Jacobian is kept (0 rounds: no second polycube).  bunny00 --roi
+  /// none: 0.166 without, 0.232 with 6 rounds; 8 give 0.183, and elephant's polycube keeps 1,114
+  /// tets inverted with 6 (262 without), so the rounds are no default for the first polycube.
+  double polycube_retry_below = 0.2;
+  int polycube_retry_align = 6;
   /// The optimizer of the polycube's mesh, which starts valid: polishing only (20 short guarded
   /// sliding rounds), with the surface fitting on, since the crease vertices would otherwise
   /// bunch along the rims (a 59 degree gap on the cylinder's cap, 9.5 per mille).  The long
@@ -56,6 +64,7 @@ struct PipelineResult {
   /// Why the polycube extractor was not kept, when it was asked for ("" otherwise).
   std::string polycube_failure;
   PolycubeExtraction polycube;  ///< its labelling and polycube, when it was asked for
+  int polycube_align = 0;       ///< the alignment rounds of the polycube whose mesh this is
   /// ok, or the optimizer's error: some hex stayed inverted with every core offset (the mesh of
   /// the last attempt is kept for inspection; it is not a valid result)
   Status optimized;
