@@ -309,21 +309,25 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     untangle(cm, held, p.untangle, mesh.V, &slide, p.fit_weight > 0 ? &anchors : nullptr);
     project();
     ++r.slide_rounds;
-    if (round == 0 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
+    if (round <= 1 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
       const Eigen::VectorXd sj1 = scaled_jacobian(mesh);
       const long long inv = (sj1.array() <= 0).count();
-      r.inverted_after_first_round = inv;
-      if (static_cast<double>(inv) > p.give_up_fraction * static_cast<double>(r.inverted_before)) {
+      const long long before = round == 0 ? r.inverted_before : r.inverted_after_first_round;
+      (round == 0 ? r.inverted_after_first_round : r.inverted_after_second_round) = inv;
+      const bool stalled = static_cast<double>(inv) > p.give_up_fraction * static_cast<double>(before) &&
+                           (round == 0 || inv > 2 * p.rescue_max_inverted);
+      if (stalled) {
         r.inverted_after = inv;
         r.min_sj_after = sj1.minCoeff();
         if (report) *report = r;
         if (stats) {
           stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           stats->add("inverted_before", static_cast<double>(r.inverted_before));
-          stats->add("inverted_after_first_round", static_cast<double>(inv));
+          stats->add("inverted_after_first_round", static_cast<double>(r.inverted_after_first_round));
+          if (round == 1) stats->add("inverted_after_second_round", static_cast<double>(inv));
         }
-        return Status::error("optimize: " + std::to_string(inv) + " of " + std::to_string(r.inverted_before) +
-                             " inverted hexes left after the first round: given up");
+        return Status::error("optimize: " + std::to_string(inv) + " of " + std::to_string(before) + " inverted hexes left after the " +
+                             (round == 0 ? "first" : "second") + " round: given up");
       }
     }
   }
@@ -441,6 +445,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     stats->add("avg_sj", r.avg_sj_after);
     stats->add("slide_rounds", r.slide_rounds);
     if (r.inverted_after_first_round >= 0) stats->add("inverted_after_first_round", static_cast<double>(r.inverted_after_first_round));
+    if (r.inverted_after_second_round >= 0) stats->add("inverted_after_second_round", static_cast<double>(r.inverted_after_second_round));
     stats->add("fit_samples", static_cast<double>(r.fit_samples));
     stats->add("unprojected_rounds", r.unprojected_rounds);
     if (r.unprojected_rounds > 0) stats->add("unprojected_inverted", static_cast<double>(r.unprojected_inverted));

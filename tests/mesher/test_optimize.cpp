@@ -218,3 +218,47 @@ TEST(WorstHexes, TheRescueIsTriedOnlyOnAFewInvertedHexes) {
   EXPECT_EQ(rb.rescue_rounds, 0);
   EXPECT_EQ(rb.inverted_after, ra.inverted_after);
 }
+
+TEST(OptimizeGiveUp, AnAttemptThatStallsIsGivenUpAfterTheSecondRound) {
+  // Two parts: a plate whose vertices all lie on its box, six top vertices pushed through it
+  // (their 24 hexes cannot come back: every vertex is on the surface), and a free 4 x 4 x 4
+  // grid beside it, 14 of its interior vertices pushed 0.3 of an element (44 hexes inverted,
+  // which untangle).  The first round frees the grid, so more than half of the inverted hexes;
+  // the second frees none of the plate's, more than twice rescue_max_inverted are left, and
+  // the attempt is given up there.  Without give_up_fraction it goes on to the end, and fails.
+  const TriMesh s = test::box_surface(3, 3, 0.25);
+  const HexMesh plate = test::grid(12, 12, 1, 3, 3, 0.25), cube = test::grid(4, 4, 4);
+  HexMesh m;
+  m.V.resize(plate.V.rows() + cube.V.rows(), 3);
+  m.V << plate.V, cube.V.rowwise() + Eigen::RowVector3d(10, 0, 0);
+  m.H.resize(plate.H.rows() + cube.H.rows(), 8);
+  m.H << plate.H, cube.H.array() + static_cast<int>(plate.V.rows());
+  std::vector<char> on_surface(m.V.rows(), 0);
+  std::fill(on_surface.begin(), on_surface.begin() + plate.V.rows(), 1);
+  for (const auto& [i, j] : std::vector<std::pair<int, int>>{{2, 2}, {2, 6}, {2, 10}, {8, 2}, {8, 6}, {8, 10}}) {
+    const Eigen::Index v = i + 13 * j + 169;  // top layer
+    ASSERT_NEAR(m.V(v, 2), 0.25, 1e-12);
+    m.V(v, 2) = -0.1;
+  }
+  for (int k = 1; k <= 3; ++k)
+    for (int j = 1; j <= 3; ++j)
+      for (int i = 1; i <= 3; ++i)
+        if ((i + j + k) % 2 == 1) m.V(plate.V.rows() + i + 5 * j + 25 * k, 0) += 0.3;
+  const long long inverted = (scaled_jacobian(m).array() <= 0).count();
+  OptimizeParams p;
+  p.give_up_fraction = 0.5;
+  HexMesh a = m, b = m;
+  OptimizeReport ra, rb;
+  const Status sa = optimize_hex(s, on_surface, {}, SurfaceLabels{}, p, a, &ra);
+  ASSERT_FALSE(sa.ok());
+  EXPECT_EQ(ra.inverted_before, inverted);
+  EXPECT_LE(ra.inverted_after_first_round, inverted / 2) << sa.message();
+  EXPECT_GT(ra.inverted_after_second_round, 2 * p.rescue_max_inverted) << sa.message();
+  EXPECT_EQ(ra.slide_rounds, 2);
+  EXPECT_NE(sa.message().find("after the second round: given up"), std::string::npos) << sa.message();
+  p.give_up_fraction = 0;
+  EXPECT_FALSE(optimize_hex(s, on_surface, {}, SurfaceLabels{}, p, b, &rb).ok());
+  EXPECT_EQ(rb.slide_rounds, p.slide_rounds);
+  EXPECT_EQ(rb.inverted_after_second_round, -1);
+  EXPECT_GT(rb.inverted_after, 0);
+}

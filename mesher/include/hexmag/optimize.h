@@ -38,6 +38,11 @@ struct OptimizeParams {
   /// public models the attempts that end valid keep at most 30% after that round (anchor: 37 of
   /// 125; bunny00: 2 of 108), elephant's hopeless one 79% (287 of 362, then 60 s for nothing).
   /// Anchor's failing first attempt keeps 28% (36 of 129), so no fraction tells it apart.
+  /// The second round tells it: the attempt is also given up when that round leaves more than
+  /// twice rescue_max_inverted inverted and more than this fraction of those the first left.
+  /// Counts after rounds 1, 2 and 3 (`hexmag mesh`, magnified space, session 17): anchor's
+  /// failing attempt 36, 27, 27 (then 19 after the unprojected untangling, 13 s later); its
+  /// valid one 24, 11, 5; bunny00 2, 1, 0; elephant's valid attempt 2, 0, 0; fandisk 6, 0, 0.
   double give_up_fraction = 0;
   /// Polishing, once the mesh is valid: this many short sliding rounds (`polish`: one eps step
   /// of few iterations, so the surface vertices stay near the surface), each followed by the
@@ -69,7 +74,8 @@ struct OptimizeReport {
   double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
   int slide_rounds = 0;  ///< sliding rounds kept
   int polish_rounds = 0;  ///< polishing rounds kept
-  long long inverted_after_first_round = -1;  ///< when give_up_fraction checked it (else -1)
+  long long inverted_after_first_round = -1;   ///< when give_up_fraction checked it (else -1)
+  long long inverted_after_second_round = -1;  ///< the same, after the second round
   int unprojected_rounds = 0;  ///< 1 if a last sliding round without projection was needed
   long long unprojected_inverted = 0;  ///< hexes it left inverted (before the rescue)
   long long fit_samples = 0;  ///< surface samples the boundary missed, in the last round
