@@ -76,7 +76,8 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     // @return true when the polycube's mesh is valid (out holds it), false when it failed (out's
     // polycube_failure says why) or a stage failed outright (s)
     auto polycube = [&](const PolycubeParams& pp) {
-      say("extracting the hex mesh through the polycube");
+      say(pp.align.rounds > 0 ? "extracting the hex mesh through the polycube of the aligned volume"
+                              : "extracting the hex mesh through the polycube");
       StageStats ex("extract polycube");
       const Status ps = extract_polycube(out.vm.deformed, out.deformed_surface, pp, out.polycube, &ex);
       ex.add("align_rounds", pp.align.rounds);
