@@ -76,11 +76,29 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
   for (Eigen::Index e = 0; e < mesh.H.rows(); ++e)
     for (int k = 0; k < 8; ++k) hexes_at[mesh.H(e, k)].push_back(static_cast<int>(e));
   auto hex_sj = [&](int e) { return hex_scaled_jacobian(hex_points(mesh, e)); };
-  // the least scaled Jacobian of v's hexes, and their mean
+  // While v moves, each of its hexes keeps the four corner determinants v is not part of
+  // (`fixed`, set by `hold`) and recomputes the other five: the same minimum, in 5/9 the time.
+  std::vector<unsigned> moved;
+  std::vector<double> fixed;
+  auto hold = [&](Eigen::Index v) {
+    moved.clear();
+    fixed.clear();
+    for (const int e : hexes_at[v]) {
+      int k = -1, count = 0;
+      for (int j = 0; j < 8; ++j)
+        if (mesh.H(e, j) == v) {
+          k = j;
+          ++count;
+        }
+      moved.push_back(count == 1 ? hex_determinants_moved_by(k) : 0x1ffu);  // a degenerate hex: all
+      fixed.push_back(hex_scaled_jacobian_of(hex_points(mesh, e), 0x1ffu & ~moved.back()));
+    }
+  };
+  // the least scaled Jacobian of v's hexes, and their mean (after hold(v))
   auto local = [&](Eigen::Index v, double& mean) {
     double m = std::numeric_limits<double>::infinity(), sum = 0;
-    for (const int e : hexes_at[v]) {
-      const double q = hex_sj(e);
+    for (size_t i = 0; i < hexes_at[v].size(); ++i) {
+      const double q = std::min(fixed[i], hex_scaled_jacobian_of(hex_points(mesh, hexes_at[v][i]), moved[i]));
       m = std::min(m, q);
       sum += q;
     }
@@ -110,6 +128,7 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
           // compass search: the best of the free directions at step s, else half the step
           Eigen::Vector3d x = mesh.V.row(v).transpose();
           double mean = 0;
+          hold(v);
           const double least = local(v, mean);
           const double floor = phase == 0 ? least : std::min(least, keep);
           double f = phase == 0 ? least : mean;

@@ -174,14 +174,23 @@ Corners hex_points(const HexMesh& m, Eigen::Index h) {
   return X;
 }
 
-double hex_scaled_jacobian(const Corners& X) {
+double hex_scaled_jacobian(const Corners& X) { return hex_scaled_jacobian_of(X, 0x1ff); }
+
+unsigned hex_determinants_moved_by(int k) {
+  const auto& n = kHexCornerNeighbors[k];  // a hex's edges join neighbours both ways
+  return 1u << k | 1u << n[0] | 1u << n[1] | 1u << n[2] | 1u << 8;
+}
+
+double hex_scaled_jacobian_of(const Corners& X, unsigned which) {
   double sj = std::numeric_limits<double>::max();
   for (int c = 0; c < 8; ++c) {
+    if (!(which >> c & 1u)) continue;
     const auto& n = kHexCornerNeighbors[c];
     const Eigen::Vector3d o = X.row(c);
     sj = std::min(sj, normalized_det(X.row(n[0]).transpose() - o, X.row(n[1]).transpose() - o,
                                      X.row(n[2]).transpose() - o));
   }
+  if (!(which >> 8 & 1u)) return sj;
   // Principal axes at the centre (Verdict's calc_hex_efg 1, 2, 3).
   const Eigen::Vector3d ex = (X.row(1) + X.row(2) + X.row(5) + X.row(6) - X.row(0) - X.row(3) -
                               X.row(4) - X.row(7)).transpose();

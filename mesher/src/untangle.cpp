@@ -37,12 +37,14 @@ CornerMesh hex_corners(const HexMesh& m, const Eigen::VectorXd& h) {
   cm.inverse_reference.resize(8 * nh);
   cm.weight.resize(8 * nh);
   cm.element.resize(8 * nh);
+  cm.scale.resize(8 * nh);
   for (Eigen::Index e = 0; e < nh; ++e)
     for (int c = 0; c < 8; ++c) {
       const Eigen::Index i = 8 * e + c;
       cm.corners(i, 0) = m.H(e, c);
       for (int k = 0; k < 3; ++k) cm.corners(i, k + 1) = m.H(e, kHexCornerNeighbors[c][k]);
-      cm.inverse_reference[i] = Eigen::Matrix3d::Identity() / h[e];
+      cm.scale[i] = 1.0 / h[e];
+      cm.inverse_reference[i] = Eigen::Matrix3d::Identity() * cm.scale[i];
       cm.weight[i] = h[e] * h[e] * h[e] / 8;
       cm.element[i] = static_cast<int>(e);
     }
@@ -73,6 +75,7 @@ void add_prism_corners(const Eigen::MatrixX3d& reference, const Eigen::MatrixX3i
   cm.weight.conservativeResize(n0 + n);
   cm.element.conservativeResize(n0 + n);
   cm.inverse_reference.resize(static_cast<size_t>(n0 + n));
+  cm.scale.resize(0);  // a prism's reference is no cube
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Index c = n0 + i, f = faces[static_cast<size_t>(i)];
     const Eigen::Matrix3d& w = W[static_cast<size_t>(i)];
@@ -105,7 +108,9 @@ double chi_derivative(double d, double eps) { return 0.5 + 0.5 * d / std::sqrt(e
 // in corner order afterwards, so the result does not depend on the thread schedule.  Within a
 // thread the corners go in batches: first their Jacobians, then the batch's cube roots (libm's
 // cbrt, a fifth of `hexmag mesh`'s time on anchor by perf record, overlaps better in a row of
-// independent calls), then the energies and gradients.
+// independent calls), then the energies.  Each corner's Jacobian, det, chi and chi^(2/3) stay in
+// its slot, so that the gradient at the point the line search accepts (`gradient`, right after
+// `value` there) does not compute them again.
 struct Energy {
   const CornerMesh& cm;
   const std::vector<char>& active;  // per corner
@@ -113,66 +118,83 @@ struct Energy {
   const Anchors* anchors;
   Energy(const CornerMesh& cm, const std::vector<char>& active, double theta, double eps, const Anchors* anchors)
       : cm(cm), active(active), theta(theta), eps(eps), anchors(anchors) {}
-  // per-corner slots, kept from one call to the next (L-BFGS calls an energy many times)
-  mutable std::vector<double> ec;
-  mutable std::vector<Eigen::Matrix3d> dEc;
+  // per-corner slots of the last `value`, kept from one call to the next (L-BFGS calls an
+  // energy many times)
+  mutable std::vector<double> ec, det, ch, ch23;  // ch23 = chi^(2/3)
+  mutable std::vector<Eigen::Matrix3d> J, dEc;
   double operator()(const Eigen::MatrixX3d& V, Eigen::MatrixX3d* grad) const {
+    const double e = value(V);
+    if (grad) gradient(V, *grad);
+    return e;
+  }
+  double value(const Eigen::MatrixX3d& V) const {
     const Eigen::Index nc = cm.corners.rows();
+    const bool cube = cm.scale.size() == nc;
     ec.resize(static_cast<size_t>(nc));
-    if (grad) dEc.resize(static_cast<size_t>(nc));
-    constexpr int batch = 32;
+    det.resize(static_cast<size_t>(nc));
+    ch.resize(static_cast<size_t>(nc));
+    ch23.resize(static_cast<size_t>(nc));
+    J.resize(static_cast<size_t>(nc));
+    constexpr Eigen::Index batch = 32;
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, nc, 2048), [&](const tbb::blocked_range<Eigen::Index>& range) {
-      Eigen::Matrix3d J[batch];
-      double det[batch], ch[batch], ch23[batch];  // ch23 = chi^(2/3)
       for (Eigen::Index c0 = range.begin(); c0 < range.end(); c0 += batch) {
-        const int n = static_cast<int>(std::min<Eigen::Index>(batch, range.end() - c0));
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Index c = c0 + i;
+        const Eigen::Index c1 = std::min(c0 + batch, range.end());
+        for (Eigen::Index c = c0; c < c1; ++c) {
           if (!active[c]) continue;
-          J[i] = edge_matrix(cm, V, c) * cm.inverse_reference[c];
-          det[i] = J[i].determinant();
-          ch[i] = chi(det[i], eps);
+          if (cube) J[c] = edge_matrix(cm, V, c) * cm.scale[c];
+          else J[c] = edge_matrix(cm, V, c) * cm.inverse_reference[c];
+          det[c] = J[c].determinant();
+          ch[c] = chi(det[c], eps);
         }
-        for (int i = 0; i < n; ++i) ch23[i] = active[c0 + i] ? std::cbrt(ch[i] * ch[i]) : 1.0;
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Index c = c0 + i;
+        for (Eigen::Index c = c0; c < c1; ++c) ch23[c] = active[c] ? std::cbrt(ch[c] * ch[c]) : 1.0;
+        for (Eigen::Index c = c0; c < c1; ++c) {
           ec[c] = 0;
           if (!active[c]) continue;
-          const double fro = J[i].squaredNorm(), f = fro / ch23[i], g = (det[i] * det[i] + 1) / ch[i];
-          const double w = cm.weight[c];
-          ec[c] = w * ((1 - theta) * f + theta * g);
-          if (!grad) continue;
-          Eigen::Matrix3d cof;  // d det / dJ
-          cof.col(0) = J[i].col(1).cross(J[i].col(2));
-          cof.col(1) = J[i].col(2).cross(J[i].col(0));
-          cof.col(2) = J[i].col(0).cross(J[i].col(1));
-          const double dch = chi_derivative(det[i], eps);
-          const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23[i] * ch[i]) * dch +
-                              theta * (2 * det[i] / ch[i] - (det[i] * det[i] + 1) / (ch[i] * ch[i]) * dch);
-          const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23[i] * J[i] + ddet * cof);
-          dEc[c] = dJ * cm.inverse_reference[c].transpose();  // J = E Wi
+          const double f = J[c].squaredNorm() / ch23[c], g = (det[c] * det[c] + 1) / ch[c];
+          ec[c] = cm.weight[c] * ((1 - theta) * f + theta * g);
         }
       }
     });
     double e = 0;
     for (Eigen::Index c = 0; c < nc; ++c) e += ec[c];
-    if (grad) {
-      grad->setZero(V.rows(), 3);
-      for (Eigen::Index c = 0; c < nc; ++c) {
-        if (!active[c]) continue;
-        for (int k = 0; k < 3; ++k) {
-          if (cm.corners(c, k + 1) < 0) continue;  // a fixed edge
-          grad->row(cm.corners(c, k + 1)) += dEc[c].col(k).transpose();
-          grad->row(cm.corners(c, 0)) -= dEc[c].col(k).transpose();
-        }
-      }
-    }
     if (anchors) {
       const Eigen::MatrixX3d diff = V - anchors->target;
       e += (anchors->weight.array() * diff.rowwise().squaredNorm().array()).sum();
-      if (grad) *grad += 2 * (diff.array().colwise() * anchors->weight.array()).matrix();
     }
     return e;
+  }
+  // the gradient at V, which the last call of `value` was at
+  void gradient(const Eigen::MatrixX3d& V, Eigen::MatrixX3d& grad) const {
+    const Eigen::Index nc = cm.corners.rows();
+    const bool cube = cm.scale.size() == nc;
+    dEc.resize(static_cast<size_t>(nc));
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, nc, 2048), [&](const tbb::blocked_range<Eigen::Index>& range) {
+      for (Eigen::Index c = range.begin(); c < range.end(); ++c) {
+        if (!active[c]) continue;
+        const Eigen::Matrix3d& Jc = J[c];
+        const double fro = Jc.squaredNorm(), w = cm.weight[c];
+        Eigen::Matrix3d cof;  // d det / dJ
+        cof.col(0) = Jc.col(1).cross(Jc.col(2));
+        cof.col(1) = Jc.col(2).cross(Jc.col(0));
+        cof.col(2) = Jc.col(0).cross(Jc.col(1));
+        const double dch = chi_derivative(det[c], eps);
+        const double ddet = (1 - theta) * (-2.0 / 3.0) * fro / (ch23[c] * ch[c]) * dch +
+                            theta * (2 * det[c] / ch[c] - (det[c] * det[c] + 1) / (ch[c] * ch[c]) * dch);
+        const Eigen::Matrix3d dJ = w * ((1 - theta) * 2 / ch23[c] * Jc + ddet * cof);
+        if (cube) dEc[c] = dJ * cm.scale[c];
+        else dEc[c] = dJ * cm.inverse_reference[c].transpose();  // J = E Wi
+      }
+    });
+    grad.setZero(V.rows(), 3);
+    for (Eigen::Index c = 0; c < nc; ++c) {
+      if (!active[c]) continue;
+      for (int k = 0; k < 3; ++k) {
+        if (cm.corners(c, k + 1) < 0) continue;  // a fixed edge
+        grad.row(cm.corners(c, k + 1)) += dEc[c].col(k).transpose();
+        grad.row(cm.corners(c, 0)) -= dEc[c].col(k).transpose();
+      }
+    }
+    if (anchors) grad += 2 * ((V - anchors->target).array().colwise() * anchors->weight.array()).matrix();
   }
 };
 
@@ -258,7 +280,7 @@ long long lbfgs(const Energy& energy, const std::vector<char>& locked, const Sli
       }
     }
     if (!ok) break;
-    e_new = energy(Vn, &gn);
+    energy.gradient(Vn, gn);  // e_new and the corners' slots are Vn's
     mask(gn);
     Eigen::MatrixX3d s = Vn - V, y = gn - g;
     V = std::move(Vn);
@@ -278,7 +300,10 @@ long long lbfgs(const Energy& energy, const std::vector<char>& locked, const Sli
 
 Eigen::VectorXd corner_determinants(const CornerMesh& cm, const Eigen::MatrixX3d& V) {
   Eigen::VectorXd d(cm.corners.rows());
-  for (Eigen::Index c = 0; c < cm.corners.rows(); ++c) d[c] = (edge_matrix(cm, V, c) * cm.inverse_reference[c]).determinant();
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, cm.corners.rows(), 4096), [&](const tbb::blocked_range<Eigen::Index>& r) {
+    for (Eigen::Index c = r.begin(); c < r.end(); ++c)
+      d[c] = (edge_matrix(cm, V, c) * cm.inverse_reference[c]).determinant();
+  });
   return d;
 }
 

@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <random>
 
 #include "hexmag/hex_topology.h"
 #include "hexmag/quality.h"
@@ -124,6 +126,31 @@ TEST(ScaledJacobian, InvariantUnderScaleAndRotation) {
     Eigen::Matrix<double, 8, 3> Y = (s * X * R.transpose()).rowwise() + Eigen::RowVector3d(5, -2, 7);
     EXPECT_NEAR(hex_scaled_jacobian(Y), ref, 1e-12);
   }
+}
+
+TEST(ScaledJacobian, TheDeterminantsAVertexDoesNotMoveStayAsTheyAre) {
+  // The split raise_worst_hexes relies on: the determinants outside
+  // hex_determinants_moved_by(k) do not depend on vertex k, and both parts together give the
+  // scaled Jacobian exactly.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::Matrix<double, 8, 3> X = unit_cube();
+    for (int i = 0; i < 8; ++i)
+      for (int j = 0; j < 3; ++j) X(i, j) += u(rng);
+    const double sj = hex_scaled_jacobian(X);
+    for (int k = 0; k < 8; ++k) {
+      const unsigned moved = hex_determinants_moved_by(k);
+      EXPECT_EQ(__builtin_popcount(moved), 5) << "its corner, three neighbours and the centre";
+      const double kept = hex_scaled_jacobian_of(X, 0x1ffu & ~moved);
+      EXPECT_EQ(std::min(kept, hex_scaled_jacobian_of(X, moved)), sj);
+      Eigen::Matrix<double, 8, 3> Y = X;
+      Y.row(k) += Eigen::RowVector3d(u(rng), u(rng), u(rng));
+      EXPECT_EQ(hex_scaled_jacobian_of(Y, 0x1ffu & ~moved), kept) << "vertex " << k;
+      EXPECT_NE(hex_scaled_jacobian_of(Y, moved), hex_scaled_jacobian_of(X, moved)) << "vertex " << k;
+    }
+  }
+  EXPECT_EQ(hex_scaled_jacobian_of(unit_cube(), 0), std::numeric_limits<double>::max());
 }
 
 TEST(QualityReport, StructuredGrid) {

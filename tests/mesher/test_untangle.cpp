@@ -77,6 +77,28 @@ TEST(Untangle, HexGridWithAnInvertedInteriorVertex) {
   EXPECT_GT(sj.minCoeff(), 0.9) << "the optimum is the regular grid";
 }
 
+TEST(Untangle, HexCornersGiveTheSameResultWithAndWithoutTheirCubeScale) {
+  // hex_corners records each corner's reference as a scale of the identity, which the energy
+  // uses instead of the two 3x3 products; without it the general path must give the same bits.
+  HexMesh m = cube_grid(4);
+  const std::vector<char> locked = boundary_of_grid(m);
+  m.V.row(1 + 5 * (1 + 5 * 1)) << 0.6, 0.55, 0.62;
+  m.V.row(3 + 5 * (2 + 5 * 2)) << 0.5, 0.45, 0.4;
+  const Eigen::VectorXd h = Eigen::VectorXd::LinSpaced(m.H.rows(), 0.2, 0.3);
+  const CornerMesh cube = hex_corners(m, h);
+  ASSERT_EQ(cube.scale.size(), cube.corners.rows());
+  CornerMesh general = cube;
+  general.scale.resize(0);
+  UntangleOptions o;
+  o.stop_when_untangled = false;
+  Eigen::MatrixX3d a = m.V, b = m.V;
+  const UntangleReport ra = untangle(cube, locked, o, a), rb = untangle(general, locked, o, b);
+  EXPECT_GT(ra.inverted_before, 0);
+  EXPECT_EQ(ra.inverted_after, 0);
+  EXPECT_EQ(ra.inner, rb.inner);
+  EXPECT_TRUE(a == b) << "largest difference " << (a - b).cwiseAbs().maxCoeff();
+}
+
 TEST(Untangle, ResultDoesNotDependOnTheScaleOfTheModel) {
   for (double scale : {1e-3, 1e3}) {
     HexMesh m = cube_grid(3);

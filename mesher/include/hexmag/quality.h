@@ -21,6 +21,16 @@ Eigen::Matrix<double, 8, 3> hex_points(const HexMesh& mesh, Eigen::Index h);
 /// @param[in] X  8 x 3 corner positions in VTK order
 double hex_scaled_jacobian(const Eigen::Matrix<double, 8, 3>& X);
 
+/// The smallest of the determinants hex_scaled_jacobian takes whose bit is set in `which` (bit c
+/// for corner c, bit 8 for the centre; max double when none is): moving one vertex changes only
+/// those of its corner, its three neighbours and the centre, so a search moving it can keep the
+/// other four.  hex_scaled_jacobian(X) is hex_scaled_jacobian_of(X, 0x1ff).
+double hex_scaled_jacobian_of(const Eigen::Matrix<double, 8, 3>& X, unsigned which);
+
+/// The bits of hex_scaled_jacobian_of that hold the determinants moving the hex's vertex at local
+/// index k changes.
+unsigned hex_determinants_moved_by(int k);
+
 /// Volume of a trilinear hexahedron (det J by the 2x2x2 Gauss rule, exact).
 /// @param[in] X  8 x 3 corner positions in VTK order
 double hex_volume(const Eigen::Matrix<double, 8, 3>& X);

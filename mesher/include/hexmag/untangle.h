@@ -26,6 +26,9 @@ struct CornerMesh {
   /// that its det is that of a prism over the triangle (v0, v1, v2): positive while the
   /// triangle faces the row's side (the polycube's charts, polycube.h).
   Eigen::MatrixX3d fixed_edge;
+  /// Empty, or #C: inverse_reference[c] is scale[c] times the identity (hex corners, whose
+  /// reference is a cube), so J = scale * E and the energy skips two 3x3 products a corner.
+  Eigen::VectorXd scale;
 };
 
 /// Append one prism corner per triangle of F to `cm`: edges v1 - v0, v2 - v0 and the fixed
