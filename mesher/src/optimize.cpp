@@ -7,6 +7,9 @@
 #include <limits>
 #include <memory>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "hexmag/aabb.h"
 #include "hexmag/features.h"
 #include "hexmag/hex_topology.h"
@@ -283,9 +286,12 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     }
     return cp;
   };
+  // every vertex on its own (its row of V and of the slide), so in parallel
   auto project = [&]() {
-    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
-      if (on_surface[v]) mesh.V.row(v) = project_vertex(v, mesh.V.row(v).transpose()).transpose();
+    tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, mesh.V.rows(), 512), [&](const tbb::blocked_range<Eigen::Index>& r) {
+      for (Eigen::Index v = r.begin(); v < r.end(); ++v)
+        if (on_surface[v]) mesh.V.row(v) = project_vertex(v, mesh.V.row(v).transpose()).transpose();
+    });
   };
   // fitting targets: the mean of the vertex (on the surface) and the samples it should reach,
   // projected onto the surface

@@ -7,6 +7,9 @@
 #include <limits>
 #include <numeric>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "hexmag/aabb.h"
 #include "hexmag/hex_topology.h"
 
@@ -147,21 +150,32 @@ void sample_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
 
 // Largest distance from the samples of `from` to `to`, and the sample where it is attained.
 double one_sided(const TriMesh& from, const TriangleTree& to, double spacing, Eigen::Vector3d* at) {
-  double worst = 0;
-  Eigen::Vector3d where = from.V.rows() ? Eigen::Vector3d(from.V.row(0).transpose()) : Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> pts;
-  for (Eigen::Index f = 0; f < from.F.rows(); ++f) {
-    pts.clear();
-    sample_triangle(from.V.row(from.F(f, 0)), from.V.row(from.F(f, 1)), from.V.row(from.F(f, 2)),
-                    spacing, pts);
-    for (const auto& p : pts) {
-      const double d = to.squared_distance(p);
-      if (d > worst) {
-        worst = d;
-        where = p;
+  // each triangle's farthest sample in parallel (the first of equals), then the farthest of
+  // those in triangle order: the point the serial scan over the samples would keep
+  const Eigen::Index nf = from.F.rows();
+  std::vector<double> far(static_cast<size_t>(nf), 0);
+  std::vector<Eigen::Vector3d> far_at(static_cast<size_t>(nf));
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, nf, 256), [&](const tbb::blocked_range<Eigen::Index>& r) {
+    std::vector<Eigen::Vector3d> pts;
+    for (Eigen::Index f = r.begin(); f < r.end(); ++f) {
+      pts.clear();
+      sample_triangle(from.V.row(from.F(f, 0)), from.V.row(from.F(f, 1)), from.V.row(from.F(f, 2)), spacing, pts);
+      for (const auto& p : pts) {
+        const double d = to.squared_distance(p);
+        if (d > far[f]) {
+          far[f] = d;
+          far_at[f] = p;
+        }
       }
     }
-  }
+  });
+  double worst = 0;
+  Eigen::Vector3d where = from.V.rows() ? Eigen::Vector3d(from.V.row(0).transpose()) : Eigen::Vector3d::Zero();
+  for (Eigen::Index f = 0; f < nf; ++f)
+    if (far[f] > worst) {
+      worst = far[f];
+      where = far_at[f];
+    }
   if (at) *at = where;
   return std::sqrt(worst);
 }
