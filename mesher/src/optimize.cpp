@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <numeric>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -81,11 +82,14 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
   auto hex_sj = [&](int e) { return hex_scaled_jacobian(hex_points(mesh, e)); };
   // While v moves, each of its hexes keeps the four corner determinants v is not part of
   // (`fixed`, set by `hold`) and recomputes the other five: the same minimum, in 5/9 the time.
+  // `worst_first` lists them from the least scaled Jacobian at v's start.
   std::vector<unsigned> moved;
   std::vector<double> fixed;
+  std::vector<size_t> worst_first;
   auto hold = [&](Eigen::Index v) {
     moved.clear();
     fixed.clear();
+    std::vector<double> start;
     for (const int e : hexes_at[v]) {
       int k = -1, count = 0;
       for (int j = 0; j < 8; ++j)
@@ -95,17 +99,34 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
         }
       moved.push_back(count == 1 ? hex_determinants_moved_by(k) : 0x1ffu);  // a degenerate hex: all
       fixed.push_back(hex_scaled_jacobian_of(hex_points(mesh, e), 0x1ffu & ~moved.back()));
+      start.push_back(hex_sj(e));
     }
+    worst_first.resize(start.size());
+    std::iota(worst_first.begin(), worst_first.end(), size_t{0});
+    std::stable_sort(worst_first.begin(), worst_first.end(), [&](size_t a, size_t b) { return start[a] < start[b]; });
+  };
+  auto hex_q = [&](Eigen::Index v, size_t i) {
+    return std::min(fixed[i], hex_scaled_jacobian_of(hex_points(mesh, hexes_at[v][i]), moved[i]));
   };
   // the least scaled Jacobian of v's hexes, and their mean (after hold(v))
   auto local = [&](Eigen::Index v, double& mean) {
     double m = std::numeric_limits<double>::infinity(), sum = 0;
     for (size_t i = 0; i < hexes_at[v].size(); ++i) {
-      const double q = std::min(fixed[i], hex_scaled_jacobian_of(hex_points(mesh, hexes_at[v][i]), moved[i]));
+      const double q = hex_q(v, i);
       m = std::min(m, q);
       sum += q;
     }
     mean = sum / static_cast<double>(std::max<size_t>(1, hexes_at[v].size()));
+    return m;
+  };
+  // the least alone, or any value <= cutoff once one hex is there (the move is refused then):
+  // the hexes that were worst go first, so a refused move costs one or two of them
+  auto least_over = [&](Eigen::Index v, double cutoff) {
+    double m = std::numeric_limits<double>::infinity();
+    for (const size_t i : worst_first) {
+      m = std::min(m, hex_q(v, i));
+      if (m <= cutoff) break;
+    }
     return m;
   };
   sj = scaled_jacobian(mesh);
@@ -143,7 +164,7 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
             for (const auto& d : dirs) {
               const Eigen::Vector3d y = place(v, x + s * d);
               mesh.V.row(v) = y.transpose();
-              const double m = local(v, mean), g = phase == 0 ? m : mean;
+              const double m = phase == 0 ? least_over(v, best + 1e-5) : local(v, mean), g = phase == 0 ? m : mean;
               if (m >= floor && g > best + 1e-5) {
                 best = g;
                 bx = y;
