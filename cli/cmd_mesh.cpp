@@ -217,6 +217,8 @@ int cmd_mesh(int argc, char** argv) {
   std::printf("  singular edges %lld (interior %lld, boundary %lld), base-complex components %lld, Hausdorff %.3f per mille\n",
               q.singular_edges_interior + q.singular_edges_boundary, q.singular_edges_interior, q.singular_edges_boundary,
               q.base_complex_components, q.hausdorff_permille);
+  std::printf("  least scaled Jacobian at hex %lld, centre (%.4g, %.4g, %.4g)\n", q.worst_hex, q.worst_hex_at[0],
+              q.worst_hex_at[1], q.worst_hex_at[2]);
   if (!vm.rois.empty()) std::printf("%s", format_roi_table(vm).c_str());
   for (size_t b = 0; b < measure_boxes.size(); ++b)
     std::printf("  adaptivity: box %zu holds %.3g hexes per unit volume, %.3g x the density far from every box\n", b,

@@ -13,6 +13,8 @@ nlohmann::json to_json(const QualityReport& r) {
   j["min_scaled_jacobian"] = r.min_scaled_jacobian;
   j["avg_scaled_jacobian"] = r.avg_scaled_jacobian;
   j["inverted_count"] = r.inverted_count;
+  j["worst_hex"] = r.worst_hex;
+  j["worst_hex_at"] = {r.worst_hex_at[0], r.worst_hex_at[1], r.worst_hex_at[2]};
   j["scaled_jacobian_histogram"] = r.sj_histogram;
   j["singular_edges_interior"] = r.singular_edges_interior;
   j["singular_edges_boundary"] = r.singular_edges_boundary;

@@ -258,7 +258,10 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
   r.bbox_diag = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
 
   const Eigen::VectorXd sj = scaled_jacobian(mesh);
-  r.min_scaled_jacobian = sj.minCoeff();
+  Eigen::Index worst = 0;
+  r.min_scaled_jacobian = sj.minCoeff(&worst);
+  r.worst_hex = worst;
+  r.worst_hex_at = hex_points(mesh, worst).colwise().mean().transpose();
   r.avg_scaled_jacobian = sj.mean();
   r.inverted_count = (sj.array() <= 0).count();
   const int bins = std::max(1, params.histogram_bins);
@@ -330,7 +333,11 @@ std::string format_quality_table(const QualityReport& r) {
   };
   line("hexahedra", std::to_string(r.hex_count));
   line("vertices", std::to_string(r.vertex_count));
+  auto point = [&](const Eigen::Vector3d& x) {
+    return "(" + num(x[0], "%.4g") + ", " + num(x[1], "%.4g") + ", " + num(x[2], "%.4g") + ")";
+  };
   line("scaled Jacobian min / avg", num(r.min_scaled_jacobian) + " / " + num(r.avg_scaled_jacobian));
+  line("  least at hex", std::to_string(r.worst_hex) + ", centre " + point(r.worst_hex_at));
   line("inverted (SJ <= 0)", std::to_string(r.inverted_count));
   std::string hist;
   for (size_t b = 0; b < r.sj_histogram.size(); ++b) hist += (b ? " " : "") + std::to_string(r.sj_histogram[b]);

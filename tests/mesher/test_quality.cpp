@@ -172,6 +172,20 @@ TEST(QualityReport, StructuredGrid) {
   EXPECT_EQ(r.sj_histogram.back(), 27);
 }
 
+TEST(QualityReport, SaysWhichHexIsWorstAndWhere) {
+  HexMesh m = test::grid(3, 3, 3, 3, 3, 3);
+  Eigen::Index corner = 0;  // the box corner at the origin: a vertex of one hex only
+  (m.V.rowwise().squaredNorm()).minCoeff(&corner);
+  ASSERT_EQ(m.V.row(corner).squaredNorm(), 0.0);
+  m.V.row(corner) << 0.3, 0.2, 0.1;
+  const QualityReport r = report(m);
+  ASSERT_LT(r.min_scaled_jacobian, 0.99);
+  const Eigen::VectorXd sj = scaled_jacobian(m);
+  EXPECT_EQ(sj[r.worst_hex], r.min_scaled_jacobian);
+  EXPECT_TRUE((m.H.row(r.worst_hex).array() == static_cast<int>(corner)).any()) << "the hex at the moved corner";
+  EXPECT_NEAR((r.worst_hex_at - Eigen::Vector3d(0.5 + 0.3 / 8, 0.5 + 0.2 / 8, 0.5 + 0.1 / 8)).norm(), 0.0, 1e-14);
+}
+
 TEST(QualityReport, Valence3And5InteriorEdges) {
   const HexMesh m = join(fan_prism(3, 1, 1), fan_prism(5, 1, 1));
   const QualityReport r = report(m);

@@ -47,6 +47,8 @@ struct QualityReport {
   long long hex_count = 0, vertex_count = 0;
   double min_scaled_jacobian = 0, avg_scaled_jacobian = 0;
   long long inverted_count = 0;           ///< elements with scaled Jacobian <= 0
+  long long worst_hex = 0;                ///< the hex of least scaled Jacobian (the first of equals)
+  Eigen::Vector3d worst_hex_at = Eigen::Vector3d::Zero();  ///< its centre (mean of its corners)
   std::vector<long long> sj_histogram;    ///< counts over histogram_bins equal bins of [-1, 1]
   long long singular_edges_interior = 0;  ///< interior edges of valence != 4
   /// boundary edges of valence != 2.  As in HexaLab and the literature this counts feature edges
