@@ -99,7 +99,7 @@ long long raise_worst_hexes(HexMesh& mesh, const std::vector<char>& held, const 
         }
       moved.push_back(count == 1 ? hex_determinants_moved_by(k) : 0x1ffu);  // a degenerate hex: all
       fixed.push_back(hex_scaled_jacobian_of(hex_points(mesh, e), 0x1ffu & ~moved.back()));
-      start.push_back(hex_sj(e));
+      start.push_back(sj[e]);  // current: sj is updated after every vertex
     }
     worst_first.resize(start.size());
     std::iota(worst_first.begin(), worst_first.end(), size_t{0});
