@@ -177,6 +177,7 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube_retry_align = polycube_retry_align;
   pp.polycube_retry_below = polycube_retry_below;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
+  if (args.has("band")) pp.polycube_band = opts.surface.band;
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
   const VolumeMagnification& vm = res.vm;

@@ -12,7 +12,7 @@ void declare_segment_options(Args& args) {
       .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
       .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
       .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
-      .option("max-scale", "F", "cap on automatic scale factors (hexmag mesh bunny00.off: 0.55/0.88 at 2, the paper's factor, 0.43/0.85 at 4; anchor keeps inverted hexes at 2: see bench/README.md)", "4")
+      .option("max-scale", "F", "cap on automatic scale factors (hexmag mesh bunny00.off: 0.34/0.88 at 2, the paper's factor, 0.52/0.85 at 4; anchor 0.27/0.85 at 2, 0.20/0.85 at 4: see bench/README.md)", "4")
       .option("merge-ratio", "F", "merge neighbouring segments whose sizes differ by less", "1.6")
       .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "1")
       .option("min-bulge", "F",
@@ -35,7 +35,7 @@ SegmentParams read_segment_options(const Args& args) {
 
 void declare_magnify_options(Args& args) {
   declare_segment_options(args);
-  args.option("band", "F", "free band around an ROI, in widths of its box base", "0.5")
+  args.option("band", "F", "free band around an ROI, in widths of its box base (the wider, the gentler the size transition; hexmag mesh --extractor polycube uses 0.5 unless this is given)", "1")
       .option("tet-volume", "F", "max tet volume / bbox diagonal^3 (0: no bound)", "1e-4")
       .option("tet-quality", "F", "TetGen radius-edge bound, >= 1.1 (0: none)", "1.5");
 }

@@ -11,7 +11,9 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
                     std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
   out = PipelineResult{};
   if (progress) progress("magnifying");
-  Status s = magnify_volume(seg, p.surface, p.volume, out.vm, stages);
+  MagnifyParams mp = p.surface;
+  if (p.extractor == "polycube") mp.band = p.polycube_band;
+  Status s = magnify_volume(seg, mp, p.volume, out.vm, stages);
   if (!s) return s;
   return run_pipeline_on(seg.surface, p, out, stages, progress);
 }

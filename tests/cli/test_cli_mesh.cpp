@@ -172,6 +172,27 @@ TEST(CliMesh, TheSecondPolycubeIsKeptOnlyWhenItsMeshIsBetter) {
   EXPECT_TRUE(j["success"].get<bool>());
 }
 
+TEST(CliMesh, ThePolycubeMagnifiesWithItsOwnBand) {
+  // The grid's magnification frees a band of 1.0 round each ROI, the polycube's 0.5
+  // (PipelineParams::polycube_band): its free vertices are those of the grid at --band 0.5.
+  const std::string off = test::tmp_path("swc_band.off");
+  ASSERT_EQ(run("shape sphere_with_cylinder -o " + off).code, 0);
+  auto free_vertices = [&](const std::string& options, const std::string& name) {
+    const CliRun c = run("mesh " + off + " --target-hex 1000 --faces 3000 " + options + " -o " + test::tmp_path(name + ".vtu"));
+    EXPECT_EQ(c.code, 0) << c.err;
+    const nlohmann::json j = read_json(test::tmp_path(name + ".report.json"));
+    for (const auto& st : j["stages"])
+      if (st["name"] == "magnify surface") return st["sizes"]["free_vertices"].get<double>();
+    ADD_FAILURE() << "no magnify surface stage: " << c.out;
+    return -1.0;
+  };
+  const double grid = free_vertices("", "swc_band_grid"), narrow = free_vertices("--band 0.5", "swc_band_narrow"),
+               polycube = free_vertices("--extractor polycube", "swc_band_pc");
+  EXPECT_GT(grid, narrow);
+  EXPECT_GT(narrow, 0);
+  EXPECT_EQ(polycube, narrow);
+}
+
 TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
   // Without the graph cut's compactness the magnified bear's labelling keeps charts of
   // opposite labels side by side through its greedy repairs. The search then makes it valid

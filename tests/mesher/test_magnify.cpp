@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "hexmag/features.h"
 #include "hexmag/magnify.h"
@@ -57,7 +58,11 @@ TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
   const Segmentation seg = cylinder_roi("2");
   SurfaceMagnification mag;
   StageStats st;
-  const Status status = magnify_surface(seg, MagnifyParams{}, mag, &st);
+  // the narrow band: the sphere stays where it is (the default band, 1.0, moves it by up to
+  // 1.17% of the diagonal for a gentler size transition; checked below)
+  MagnifyParams narrow;
+  narrow.band = 0.5;
+  const Status status = magnify_surface(seg, narrow, mag, &st);
   ASSERT_TRUE(status.ok()) << status.message();
   const Eigen::MatrixX3d& V0 = seg.surface.V;
   const Eigen::MatrixX3d& V1 = mag.V;
@@ -80,6 +85,40 @@ TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
   const Status sc = check_surface("deformed", d, SurfaceCheckParams{});
   EXPECT_TRUE(sc.ok()) << sc.message();
   RecordProperty("sphere_max_move_rel", std::to_string(worst / diag));
+}
+
+TEST(MagnifySurface, VerticesBeyondTheBandStayExactlyWhereTheyAre) {
+  const Segmentation seg = cylinder_roi("2");
+  for (const double band : {0.5, MagnifyParams{}.band}) {
+    MagnifyParams p;
+    p.band = band;
+    SurfaceMagnification mag;
+    ASSERT_TRUE(magnify_surface(seg, p, mag).ok());
+    ASSERT_EQ(mag.rois.size(), 1u);
+    const RoiBox& box = mag.rois[0].box;
+    const double reach = band * 2 * std::max(box.extent.x(), box.extent.y());
+    const Eigen::MatrixX3d& V0 = seg.surface.V;
+    std::vector<char> in_roi(V0.rows(), 0);
+    for (Eigen::Index f = 0; f < seg.surface.F.rows(); ++f)
+      if (seg.segments[seg.face_segment[f]].roi)
+        for (int k = 0; k < 3; ++k) in_roi[seg.surface.F(f, k)] = 1;
+    long long beyond = 0, moved = 0, near = 0;
+    for (Eigen::Index v = 0; v < V0.rows(); ++v) {
+      if (in_roi[v]) continue;
+      double d = std::numeric_limits<double>::infinity();
+      for (Eigen::Index c = 0; c < V0.rows(); ++c)
+        if (in_roi[c]) d = std::min(d, (V0.row(v) - V0.row(c)).norm());
+      if (d < reach) {
+        near += (mag.V.row(v) - V0.row(v)).norm() > 0;
+        continue;
+      }
+      ++beyond;
+      moved += mag.V.row(v) != V0.row(v);
+    }
+    EXPECT_GT(beyond, 0) << "band " << band;
+    EXPECT_EQ(moved, 0) << "band " << band;
+    EXPECT_GT(near, 0) << "band " << band << ": the band itself moves";
+  }
 }
 
 TEST(MagnifyVolume, CylinderTwiceTetsFollowWithoutInversion) {

@@ -31,6 +31,11 @@ struct PipelineParams {
   /// an inverted hex, the grid extractor runs instead and the stage says why.
   std::string extractor = "grid";
   PolycubeParams polycube;
+  /// The magnification's free band (MagnifyParams::band) with the polycube extractor, in place
+  /// of surface.band.  The grid gains from the wider default band, the polycube loses:
+  /// `bench/table1`, band 1.0 against 0.5, the magnified bear 0.117 against 0.326, the
+  /// magnified sphere with cylinder 0.252 against 0.601 (bench/README.md, session 19).
+  double polycube_band = 0.5;
   /// A second polycube when the first, made without alignment (polycube.align.rounds 0), gives
   /// a valid mesh whose least scaled Jacobian is under polycube_retry_below: the volume is first
   /// turned towards the axes for polycube_retry_align rounds (align_to_axes), and the mesh with
