@@ -109,7 +109,7 @@ TEST(MagnifySurface, VerticesBeyondTheBandStayExactlyWhereTheyAre) {
       for (Eigen::Index c = 0; c < V0.rows(); ++c)
         if (in_roi[c]) d = std::min(d, (V0.row(v) - V0.row(c)).norm());
       if (d < reach) {
-        near += (mag.V.row(v) - V0.row(v)).norm() > 0;
+        near += mag.V.row(v) != V0.row(v);
         continue;
       }
       ++beyond;

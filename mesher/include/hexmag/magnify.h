@@ -22,9 +22,9 @@ struct MagnifyParams {
   /// than 0.3 from the junction by 1.17% of the diagonal, 0.5 leaves them in place; with the box
   /// height as unit the band covered most of the sphere.  Those moves do not reach the mesh,
   /// which is mapped back, but the gentler size transition does: `hexmag mesh` on the six
-  /// public models at 9,500, 10,000 and 10,500 hexes gives 18 valid meshes with 1.0, and 15 with
-  /// 0.5 (knot at 9,500 loses its core, anchor keeps inverted hexes at 9,500 and 10,500); knot's
-  /// average is 0.845-0.849 against 0.842-0.844 (bench/README.md, session 19).
+  /// public models at 9,000 to 11,000 hexes (five sizes) gives 30 valid meshes with 1.0, and 24
+  /// with 0.5 (knot loses its core at 9,500 and 11,000, anchor is valid at 10,000 only); knot's
+  /// average is 0.844-0.851 against 0.827-0.844 (bench/README.md, session 19).
   double band = 1.0;
   int arap_iterations = 10;
   double arap_tolerance = 1e-4;  ///< relative energy change that stops the ARAP iterations
