@@ -269,6 +269,37 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       if (feature[v] == 2 && to_corner <= 0.5 * hv[v]) kind[v] = held[v] = 2;
       else if (feature[v] >= 1 && to_crease <= 0.5 * hv[v]) kind[v] = 1;
     }
+  // One vertex per corner: the nearest of those flagged for it holds it, the others slide on its
+  // creases, a quarter of an element off it.  Held together on one point they gave hexes two
+  // vertices there (anchor with --min-bulge 0: three vertices on one corner, four hexes of scaled
+  // Jacobian exactly 0 that no later step could open).
+  std::vector<Eigen::Vector3d> held_corners;
+  {
+    std::vector<Eigen::Index> holder;
+    std::vector<double> holder_distance;
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+      if (kind[v] != 2) continue;
+      const Eigen::Vector3d x = mesh.V.row(v).transpose();
+      Eigen::Vector3d c;
+      const std::vector<int>* L = own(v);
+      const double d = L ? parts->closest_corner(*L, x, &c) : creases.closest_corner(x, &c);
+      size_t i = 0;
+      while (i < held_corners.size() && (held_corners[i] - c).norm() > 1e-12 * (1 + c.norm())) ++i;
+      if (i == held_corners.size()) {
+        held_corners.push_back(c);
+        holder.push_back(v);
+        holder_distance.push_back(d);
+        continue;
+      }
+      const Eigen::Index demoted = d < holder_distance[i] ? holder[i] : v;
+      if (demoted == holder[i]) {
+        holder[i] = v;
+        holder_distance[i] = d;
+      }
+      kind[demoted] = 1;
+      held[demoted] = 0;
+    }
+  }
   Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), {}};
   auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
     int f = -1;
@@ -284,8 +315,29 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       if (L) parts->closest_corner(*L, x, &cp);
       else creases.closest_corner(x, &cp);
     } else if (kind[v] == 1) {
-      if (L) parts->closest_on_crease((*L)[0], (*L)[1], x, &cp, &dir);
-      else creases.closest(x, &cp, &dir);
+      auto on_crease = [&](const Eigen::Vector3d& y, Eigen::Vector3d* q, Eigen::Vector3d* d) {
+        return L ? parts->closest_on_crease((*L)[0], (*L)[1], y, q, d) : creases.closest(y, q, d);
+      };
+      on_crease(x, &cp, &dir);
+      // a quarter of an element off a held corner, on the crease it ends
+      const double off = 0.25 * hv[v];
+      for (const Eigen::Vector3d& c : held_corners) {
+        if ((cp - c).norm() >= off) continue;
+        Eigen::Vector3d best_cp = cp, best_dir = dir, q, d;
+        double best = std::numeric_limits<double>::infinity();
+        for (const double sign : {1.0, -1.0}) {
+          const Eigen::Vector3d y = c + sign * off * dir;
+          const double miss = on_crease(y, &q, &d);
+          if (miss < best && (q - c).norm() > 0.5 * off) {
+            best = miss;
+            best_cp = q;
+            best_dir = d;
+          }
+        }
+        cp = best_cp;
+        dir = best_dir;
+        break;
+      }
       // the two normals of the crease line
       const Eigen::Vector3d a = std::abs(dir.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
       const Eigen::Vector3d n1 = dir.cross(a).normalized();

@@ -262,3 +262,35 @@ TEST(OptimizeGiveUp, AnAttemptThatStallsIsGivenUpAfterTheSecondRound) {
   EXPECT_EQ(rb.inverted_after_second_round, -1);
   EXPECT_GT(rb.inverted_after, 0);
 }
+
+// Two vertices flagged as corners of one cube corner: the nearer holds it, the other slides on a
+// crease and keeps off it (held together they made a hex with two vertices at one point).
+TEST(OptimizeFeatures, OneVertexHoldsACornerTheOthersKeepOffIt) {
+  HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
+  const TriMesh cube = test::box_surface();
+  std::vector<char> on_surface = boundary_of_unit_grid(m), feature(m.V.rows(), 0);
+  Eigen::Index corner = -1, next = -1;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    int at_side = 0;
+    for (int k = 0; k < 3; ++k) at_side += m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;
+    if (at_side >= 2) feature[v] = static_cast<char>(at_side - 1);
+    if (m.V.row(v).norm() < 1e-12) corner = v;
+    if ((m.V.row(v) - Eigen::RowVector3d(0.25, 0, 0)).norm() < 1e-12) next = v;
+  }
+  ASSERT_GE(corner, 0);
+  ASSERT_GE(next, 0);
+  // the corner's neighbour on the x edge, moved within half an element of the corner and flagged
+  // as a corner too
+  m.V.row(next) << 0.1, 0, 0;
+  feature[next] = 2;
+  OptimizeReport r;
+  ASSERT_TRUE(optimize_hex(cube, on_surface, feature, SurfaceLabels{}, OptimizeParams{}, m, &r).ok());
+  EXPECT_FALSE(r.kept_input);  // not the fallback to what came in
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_LT(m.V.row(corner).norm(), 1e-9);  // the nearer holds the corner
+  const Eigen::RowVector3d x = m.V.row(next);
+  EXPECT_NEAR(x.y(), 0, 1e-9);  // the other on its crease, the x edge
+  EXPECT_NEAR(x.z(), 0, 1e-9);
+  EXPECT_GT(x.x(), 0.2 * 0.25);  // and off the corner
+  EXPECT_GT(r.min_sj_after, 0.5);
+}
