@@ -203,15 +203,17 @@ TEST(Segment, BulgeIsPositiveOnPartsAndNegativeOnHoles) {
 
 TEST(Segment, MinBulgeLeavesHolesOutOfTheAutomaticRois) {
   // The selection rule alone: the hole wall given half the mean feature size qualifies as an
-  // automatic ROI until a bulge threshold of 0 leaves it out.
+  // automatic ROI until a bulge threshold of 0, the default, leaves it out.
   Segmentation plate = plate_hole_and_rest();
   plate.segments[1].feature_size = 0.5 * plate.mean_feature_size;
   plate.segments[0].feature_size = plate.mean_feature_size;
   SegmentParams p;
   p.min_roi_aspect = 0;
+  p.min_roi_bulge = -1;
   ASSERT_TRUE(select_rois("auto", {}, p, plate).ok());
   ASSERT_TRUE(plate.segments[1].roi) << "without the bulge test the hole is an ROI";
-  p.min_roi_bulge = 0;
+  p.min_roi_bulge = SegmentParams{}.min_roi_bulge;
+  EXPECT_EQ(p.min_roi_bulge, 0) << "holes are left out by default";
   ASSERT_TRUE(select_rois("auto", {}, p, plate).ok());
   EXPECT_FALSE(plate.segments[1].roi);
 }

@@ -40,12 +40,14 @@ struct SegmentParams {
   /// thick part (a 2 x 1.5 x 1 box's corners: 0.31 to 0.63) or a bump of a few dozen faces
   /// (elephant: 0.67 to 0.76), whose medial balls shrink too.
   double min_roi_aspect = 1.0;
-  /// Automatic ROI also needs Segment::bulge > this; -1 or less (the default) is no test.  0
-  /// keeps the surfaces of holes out: a magnified bore (pipe: bulge -0.69) widens the hole and
-  /// thins the wall round it (its box's tets lose 30% of their volume at 1.44x) instead of
-  /// enlarging any material.  But on anchor, whose two sockets (-0.54, -0.28) it leaves out, the
-  /// grid mesh then keeps 6 inverted hexes (bench/README.md), so it stays off.
-  double min_roi_bulge = -1.0;
+  /// Automatic ROI also needs Segment::bulge > this; -1 or less is no test.  The default 0 keeps
+  /// the surfaces of holes out: a magnified hole widens and thins the material round it instead
+  /// of enlarging any.  The pipe's bore (bulge -0.69) lost 30% of its box's tet volume at 1.44x;
+  /// anchor's socket (-0.54) at 1.56x grew its box's volume 1.38 times, not 1.56^3 = 3.8, and
+  /// held 0.41 of the factor cubed in hexes.  Without its two sockets anchor's grid mesh is
+  /// valid at 9,000 to 11,000 hexes with minima 0.26 to 0.53 (0.20 to 0.27 with them), every
+  /// box at 0.56 of its factor cubed or more (bench/README.md, session 20).
+  double min_roi_bulge = 0.0;
   /// Also compute the ray-cast shape diameter (Shapira et al. 2008) per face, as an independent
   /// measure of thickness for each segment (Segment::sdf_radius).
   bool ray_cast_sdf = false;
