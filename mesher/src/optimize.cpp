@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -401,6 +403,42 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       anchors.target.row(v) = cp.transpose();
     }
   };
+  // No boundary quad with three consecutive corners in a line on creases: its angle at the
+  // middle one would be 180 or 0 degrees and its hex flat (anchor with holes out at 10,000
+  // hexes, core offsets 0.1 and 0.35: one hex each, scaled Jacobian -0.001 and 0, that nothing
+  // opened).  Of the three, the crease vertex farthest from its place on the crease becomes an
+  // ordinary surface vertex.
+  if (std::count(kind.begin(), kind.end(), 1) > 0) {
+    const HexTopology topo = hex_topology(mesh);
+    const double straight = std::cos(20.0 * M_PI / 180);
+    for (const int q : topo.boundary_faces) {
+      const auto& f = topo.faces[q];
+      for (int i = 0; i < 4; ++i) {
+        const int a = f[(i + 3) % 4], b = f[i], c = f[(i + 1) % 4];
+        if (!kind[a] || !kind[b] || !kind[c]) continue;
+        const std::array<int, 3> abc{a, b, c};
+        std::array<Eigen::Vector3d, 3> at;
+        for (int j = 0; j < 3; ++j) at[j] = project_vertex(abc[j], mesh.V.row(abc[j]).transpose());
+        const Eigen::Vector3d u = at[0] - at[1], w = at[2] - at[1];
+        const double tiny = 1e-3 * hv[b];
+        if (u.norm() > tiny && w.norm() > tiny && std::abs(u.dot(w)) < straight * u.norm() * w.norm()) continue;
+        // the crease vertex farthest from its place on the crease (the least on it)
+        int d = -1;
+        double far = -1;
+        for (int j : {1, 0, 2})
+          if (kind[abc[j]] == 1) {
+            const double off = (mesh.V.row(abc[j]).transpose() - at[j]).norm();
+            if (off > far + 1e-12 * hv[b]) {
+              far = off;
+              d = abc[j];
+            }
+          }
+        if (d < 0) continue;
+        kind[d] = 0;
+        ++r.crease_demoted;
+      }
+    }
+  }
   project();
   for (int round = 0; round < p.slide_rounds; ++round) {
     if (p.fit_weight > 0) fit_targets();
@@ -560,6 +598,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       stats->add("worst_seconds", r.worst_seconds);
     }
     stats->add("crease_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 1)));
+    if (r.crease_demoted > 0) stats->add("crease_demoted", static_cast<double>(r.crease_demoted));
     stats->add("corner_vertices", static_cast<double>(std::count(kind.begin(), kind.end(), 2)));
   }
   if (r.inverted_after > 0)

@@ -294,3 +294,30 @@ TEST(OptimizeFeatures, OneVertexHoldsACornerTheOthersKeepOffIt) {
   EXPECT_GT(x.x(), 0.2 * 0.25);  // and off the corner
   EXPECT_GT(r.min_sj_after, 0.5);
 }
+
+// A vertex flagged as a crease vertex half a step above the x edge of a cube would be projected
+// onto the vertex below it, on the edge: its quad would have three corners in a line (two on one
+// point) and its hex none of its volume.  It becomes an ordinary surface vertex instead.
+TEST(OptimizeFeatures, NoQuadGetsThreeCornersInALineOnACrease) {
+  HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
+  const TriMesh cube = test::box_surface();
+  std::vector<char> on_surface = boundary_of_unit_grid(m), feature(m.V.rows(), 0);
+  Eigen::Index above = -1;
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    int at_side = 0;
+    for (int k = 0; k < 3; ++k) at_side += m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;
+    if (at_side >= 2) feature[v] = static_cast<char>(at_side - 1);
+    if ((m.V.row(v) - Eigen::RowVector3d(0.5, 0, 0.25)).norm() < 1e-12) above = v;
+  }
+  ASSERT_GE(above, 0);
+  m.V.row(above) << 0.5, 0, 0.1;  // within half an element of the x edge (y = z = 0)
+  feature[above] = 1;
+  OptimizeReport r;
+  ASSERT_TRUE(optimize_hex(cube, on_surface, feature, SurfaceLabels{}, OptimizeParams{}, m, &r).ok());
+  EXPECT_EQ(r.crease_demoted, 1);
+  EXPECT_FALSE(r.kept_input);
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_NEAR(m.V(above, 1), 0, 1e-9);  // on the face y = 0
+  EXPECT_GT(m.V(above, 2), 0.1 * 0.25);  // and off the edge
+  EXPECT_GT(r.min_sj_after, 0.5);
+}
