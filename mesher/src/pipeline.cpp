@@ -39,8 +39,12 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     OptimizeReport r1;
     OptimizeParams op1 = op;
     if (may_give_up) op1.give_up_fraction = 0.5;  // the next attempt is there
-    // The map back moves every vertex again: the worst hexes are raised in the original space.
+    // The map back moves every vertex again: the worst hexes are raised in the original space,
+    // and only there a flat hex is as bad as an inverted one (counted so in the magnified space,
+    // anchor's first attempt at 9,500 hexes was given up, where the original space makes it
+    // 0.284 / 0.859; the third gave 0.253 / 0.838).
     op1.worst.sweeps = 0;
+    op1.flat = 0;
     (void)optimize_hex(out.deformed_surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op1, out.grid.mesh, &r1, &o1);
     // Inverted hexes the magnified-space optimizer leaves have not been untangled in the original
     // space either (elephant at core offset 0.1: 204 left after 77 s of both), so the next

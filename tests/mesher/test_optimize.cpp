@@ -321,3 +321,35 @@ TEST(OptimizeFeatures, NoQuadGetsThreeCornersInALineOnACrease) {
   EXPECT_GT(m.V(above, 2), 0.1 * 0.25);  // and off the edge
   EXPECT_GT(r.min_sj_after, 0.5);
 }
+
+// A hex flattened to a scaled Jacobian between 0 and OptimizeParams::flat counts as inverted:
+// the optimizer reports it so and opens it.  With flat 0 it would pass as valid.
+TEST(OptimizeFeatures, AFlatHexCountsAsInverted) {
+  const TriMesh cube = test::box_surface();
+  HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
+  const std::vector<char> on_surface = boundary_of_unit_grid(m);
+  Eigen::Index v = -1;
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+    if ((m.V.row(i) - Eigen::RowVector3d(0.25, 0.25, 0.25)).norm() < 1e-12) v = i;
+  ASSERT_GE(v, 0);
+  // the corner of the hex [0, 0.25]^3 at v: flat when v lies in the plane x + y + z = 0.5 of
+  // its three neighbours; just above it, barely positive
+  double least = 0;
+  for (double eps = 1e-5; eps < 1e-2; eps *= 1.5) {
+    m.V.row(v) = Eigen::RowVector3d::Constant(1.0 / 6 + eps);
+    least = scaled_jacobian(m).minCoeff();
+    if (least > 0) break;
+  }
+  ASSERT_GT(least, 0);
+  ASSERT_LE(least, OptimizeParams{}.flat) << "a flat hex to start from";
+  OptimizeParams zero;
+  zero.flat = 0;
+  HexMesh a = m, b = m;
+  OptimizeReport ra, rb;
+  ASSERT_TRUE(optimize_hex(cube, on_surface, {}, SurfaceLabels{}, zero, a, &ra).ok());
+  EXPECT_EQ(ra.inverted_before, 0);
+  ASSERT_TRUE(optimize_hex(cube, on_surface, {}, SurfaceLabels{}, OptimizeParams{}, b, &rb).ok());
+  EXPECT_GE(rb.inverted_before, 1);
+  EXPECT_EQ(rb.inverted_after, 0);
+  EXPECT_GT(rb.min_sj_after, 0.5);
+}

@@ -22,6 +22,11 @@ struct WorstParams {
 };
 
 struct OptimizeParams {
+  /// A hex whose scaled Jacobian is at most this counts as inverted: the rounds, the rescue and
+  /// the final verdict treat a flat hex as they treat an inverted one.  With 0, anchor
+  /// (`hexmag mesh anchor.off --max-scale 2`) came out "valid" at 0.000 / 0.841 with one hex
+  /// flat; counted as inverted, it is untangled: 0.369 / 0.864.
+  double flat = 1e-3;
   /// Rounds of sliding: all vertices move, the surface ones in the tangent plane at their
   /// closest surface point; then those are projected back onto the surface.
   int slide_rounds = 3;
@@ -70,7 +75,7 @@ struct OptimizeParams {
 };
 
 struct OptimizeReport {
-  long long inverted_before = 0, inverted_after = 0;  ///< elements with scaled Jacobian <= 0
+  long long inverted_before = 0, inverted_after = 0;  ///< elements with scaled Jacobian <= OptimizeParams::flat
   double min_sj_before = 0, min_sj_after = 0, avg_sj_before = 0, avg_sj_after = 0;
   int slide_rounds = 0;  ///< sliding rounds kept
   int polish_rounds = 0;  ///< polishing rounds kept
