@@ -44,6 +44,24 @@ void sphere_grid(const TriMesh& s, GridHexMesh& g) {
   ASSERT_TRUE(extract_grid(t, s, gp, g).ok());
 }
 
+// The index of the vertex at x (-1 if none).
+Eigen::Index vertex_at(const HexMesh& m, const Eigen::RowVector3d& x) {
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if ((m.V.row(v) - x).norm() < 1e-12) return v;
+  return -1;
+}
+
+// Feature flags of a grid of the unit cube: 1 on its edges, 2 at its corners.
+std::vector<char> unit_cube_features(const HexMesh& m) {
+  std::vector<char> feature(m.V.rows(), 0);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    int sides = 0;
+    for (int k = 0; k < 3; ++k) sides += m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;
+    if (sides >= 2) feature[v] = static_cast<char>(sides - 1);
+  }
+  return feature;
+}
+
 }  // namespace
 
 TEST(WorstHexes, AMisplacedInteriorVertexGoesBackToTheRegularGrid) {
@@ -268,15 +286,9 @@ TEST(OptimizeGiveUp, AnAttemptThatStallsIsGivenUpAfterTheSecondRound) {
 TEST(OptimizeFeatures, OneVertexHoldsACornerTheOthersKeepOffIt) {
   HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
   const TriMesh cube = test::box_surface();
-  std::vector<char> on_surface = boundary_of_unit_grid(m), feature(m.V.rows(), 0);
-  Eigen::Index corner = -1, next = -1;
-  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
-    int at_side = 0;
-    for (int k = 0; k < 3; ++k) at_side += m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;
-    if (at_side >= 2) feature[v] = static_cast<char>(at_side - 1);
-    if (m.V.row(v).norm() < 1e-12) corner = v;
-    if ((m.V.row(v) - Eigen::RowVector3d(0.25, 0, 0)).norm() < 1e-12) next = v;
-  }
+  const std::vector<char> on_surface = boundary_of_unit_grid(m);
+  std::vector<char> feature = unit_cube_features(m);
+  const Eigen::Index corner = vertex_at(m, Eigen::RowVector3d(0, 0, 0)), next = vertex_at(m, Eigen::RowVector3d(0.25, 0, 0));
   ASSERT_GE(corner, 0);
   ASSERT_GE(next, 0);
   // the corner's neighbour on the x edge, moved within half an element of the corner and flagged
@@ -301,14 +313,9 @@ TEST(OptimizeFeatures, OneVertexHoldsACornerTheOthersKeepOffIt) {
 TEST(OptimizeFeatures, NoQuadGetsThreeCornersInALineOnACrease) {
   HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
   const TriMesh cube = test::box_surface();
-  std::vector<char> on_surface = boundary_of_unit_grid(m), feature(m.V.rows(), 0);
-  Eigen::Index above = -1;
-  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
-    int at_side = 0;
-    for (int k = 0; k < 3; ++k) at_side += m.V(v, k) < 1e-12 || m.V(v, k) > 1 - 1e-12;
-    if (at_side >= 2) feature[v] = static_cast<char>(at_side - 1);
-    if ((m.V.row(v) - Eigen::RowVector3d(0.5, 0, 0.25)).norm() < 1e-12) above = v;
-  }
+  const std::vector<char> on_surface = boundary_of_unit_grid(m);
+  std::vector<char> feature = unit_cube_features(m);
+  const Eigen::Index above = vertex_at(m, Eigen::RowVector3d(0.5, 0, 0.25));
   ASSERT_GE(above, 0);
   m.V.row(above) << 0.5, 0, 0.1;  // within half an element of the x edge (y = z = 0)
   feature[above] = 1;
@@ -328,9 +335,7 @@ TEST(OptimizeFeatures, AFlatHexCountsAsInverted) {
   const TriMesh cube = test::box_surface();
   HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
   const std::vector<char> on_surface = boundary_of_unit_grid(m);
-  Eigen::Index v = -1;
-  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
-    if ((m.V.row(i) - Eigen::RowVector3d(0.25, 0.25, 0.25)).norm() < 1e-12) v = i;
+  const Eigen::Index v = vertex_at(m, Eigen::RowVector3d(0.25, 0.25, 0.25));
   ASSERT_GE(v, 0);
   // the corner of the hex [0, 0.25]^3 at v: flat when v lies in the plane x + y + z = 0.5 of
   // its three neighbours; just above it, barely positive
