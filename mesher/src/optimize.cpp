@@ -203,8 +203,10 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
                            static_cast<Eigen::Index>(labels.face_patch.size()) != surface.F.rows())))
     return Status::error("optimize: one surface flag per vertex expected");
   OptimizeReport r;
+  // the hexes that count as inverted: flat ones too
+  const auto inverted = [&](const Eigen::VectorXd& q) { return static_cast<long long>((q.array() <= p.flat).count()); };
   Eigen::VectorXd sj = scaled_jacobian(mesh);
-  r.inverted_before = (sj.array() <= p.flat).count();
+  r.inverted_before = inverted(sj);
   r.min_sj_before = sj.minCoeff();
   r.avg_sj_before = sj.mean();
   // reference cube per element: its mean edge length (defined even for inverted elements)
@@ -447,7 +449,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     ++r.slide_rounds;
     if (round <= 1 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
       const Eigen::VectorXd sj1 = scaled_jacobian(mesh);
-      const long long inv = (sj1.array() <= p.flat).count();
+      const long long inv = inverted(sj1);
       const long long before = round == 0 ? r.inverted_before : r.inverted_after_first_round;
       (round == 0 ? r.inverted_after_first_round : r.inverted_after_second_round) = inv;
       const bool stalled = static_cast<double>(inv) > p.give_up_fraction * static_cast<double>(before) &&
@@ -484,7 +486,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // 0.35: one hex, min SJ -0.04, through every round).  One more untangling lets the surface
   // vertices slide in their tangent planes without the projection that follows, trading a
   // little of the fit for a valid mesh.
-  if ((sj.array() <= p.flat).count() > 0) {
+  if (inverted(sj) > 0) {
     const Eigen::MatrixX3d folded = mesh.V;
     const Eigen::VectorXd folded_sj = sj;
     const Slide folded_slide = slide;
@@ -502,7 +504,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     // bunny00's polycube mesh (--roi none) the untangling leaves 5, the first round 1, the
     // second none.  Only a few inverted hexes are worth it: anchor's first grid attempt keeps 19
     // and about 20 through each round, at 33 s a round, where the next attempt is there.
-    const long long left = (sj.array() <= p.flat).count();
+    const long long left = inverted(sj);
     r.unprojected_inverted = left;
     if (left > 0 && left <= p.rescue_max_inverted && p.rescue.sweeps > 0) {
       const Eigen::MatrixX3d plain = mesh.V;
@@ -519,9 +521,9 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
         const Eigen::VectorXd before_sj = sj;
         const Slide before_slide = slide;
         const long long moves = search(p.rescue);
-        if ((sj.array() <= p.flat).count() > 0) untangle(cm, held, fix, mesh.V, &slide);
+        if (inverted(sj) > 0) untangle(cm, held, fix, mesh.V, &slide);
         sj = scaled_jacobian(mesh);
-        const long long now = (sj.array() <= p.flat).count();
+        const long long now = inverted(sj);
         ++r.rescue_rounds;
         if (round > 0 && now >= rescued) {
           mesh.V = before;
@@ -533,7 +535,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
         if (now == 0 || now >= rescued) break;
         rescued = now;
       }
-      rescued = (sj.array() <= p.flat).count();
+      rescued = inverted(sj);
       if (rescued > left || (rescued == left && sj.minCoeff() <= plain_sj.minCoeff())) {
         mesh.V = plain;
         sj = plain_sj;
@@ -545,7 +547,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // Polishing a valid mesh: short sliding rounds, each projection guarded.  The surface
   // vertices move little in a round, so the projection keeps close to the shapes the round made,
   // and what it folds anyway is undone.
-  if (p.polish_rounds > 0 && (sj.array() <= p.flat).count() == 0 && r.unprojected_rounds == 0) {
+  if (p.polish_rounds > 0 && inverted(sj) == 0 && r.unprojected_rounds == 0) {
     for (int round = 0; round < p.polish_rounds; ++round) {
       if (p.fit_weight > 0) fit_targets();
       const Eigen::MatrixX3d before = mesh.V;
@@ -562,14 +564,14 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
     r.worst_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
   }
   // never hand back something worse than what came in
-  const long long inv = (sj.array() <= p.flat).count();
+  const long long inv = inverted(sj);
   if (inv > r.inverted_before || (inv == r.inverted_before && sj.minCoeff() < r.min_sj_before)) {
     mesh.V = start;
     sj = scaled_jacobian(mesh);
     r.slide_rounds = r.polish_rounds = 0;
     r.kept_input = true;
   }
-  r.inverted_after = (sj.array() <= p.flat).count();
+  r.inverted_after = inverted(sj);
   r.min_sj_after = sj.minCoeff();
   r.avg_sj_after = sj.mean();
   if (report) *report = r;

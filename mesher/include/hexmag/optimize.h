@@ -87,7 +87,8 @@ struct OptimizeReport {
   long long reverted_vertices = 0;  ///< restored by the polishing's guard, all rounds
   int rescue_rounds = 0;       ///< rounds of the rescue tried
   long long rescue_moves = 0;  ///< vertex moves of the rescue search, when its result was kept
-  /// crease vertices made ordinary ones: the middle of three in a line on a boundary quad
+  /// crease vertices made ordinary ones: of three consecutive corners of a boundary quad in a
+  /// line on creases, the one farthest from its place on the crease
   long long crease_demoted = 0;
   long long worst_moves = 0;  ///< vertex moves kept by raise_worst_hexes
   double worst_seconds = 0;   ///< its time
