@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 
@@ -304,6 +305,11 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       held[demoted] = 0;
     }
   }
+  // A crease vertex made an ordinary one (below) keeps to one of the crease's two patches: free
+  // on the whole surface, a vertex just inside a convex crease projects back onto it, and the
+  // quad it was taken off the crease for stays flat.
+  std::unique_ptr<PatchSurface> demoted_parts;
+  std::vector<int> face_patch, pinned(mesh.V.rows(), -1);
   Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), {}};
   auto closest = [&](const Eigen::Vector3d& x, Eigen::Vector3d& cp) {
     int f = -1;
@@ -347,7 +353,13 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       const Eigen::Vector3d n1 = dir.cross(a).normalized();
       slide.n1.row(v) = n1.transpose();
       slide.n2.row(v) = dir.cross(n1).normalized().transpose();
+    } else if (pinned[v] >= 0) {
+      slide.n2.row(v).setZero();  // a demoted crease vertex: no longer on a line
+      Eigen::Vector3d n;
+      demoted_parts->closest_on_patch(pinned[v], x, &cp, &n);
+      slide.n1.row(v) = n.transpose();
     } else if (L) {
+      slide.n2.row(v).setZero();
       double best = std::numeric_limits<double>::infinity();
       for (const int P : *L) {
         Eigen::Vector3d y, n;
@@ -359,6 +371,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
         }
       }
     } else {
+      slide.n2.row(v).setZero();
       slide.n1.row(v) = closest(x, cp).transpose();
     }
     return cp;
@@ -409,12 +422,27 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   // middle one would be 180 or 0 degrees and its hex flat (anchor with holes out at 10,000
   // hexes, core offsets 0.1 and 0.35: one hex each, scaled Jacobian -0.001 and 0, that nothing
   // opened).  Of the three, the crease vertex farthest from its place on the crease becomes an
-  // ordinary surface vertex.
-  if (std::count(kind.begin(), kind.end(), 1) > 0) {
-    const HexTopology topo = hex_topology(mesh);
+  // ordinary surface vertex.  Checked before the rounds and after each: a crease vertex goes to
+  // the nearest crease, so three can come into a line as they slide (anchor's first attempt,
+  // two vertices on the crease beside a held corner after the rounds).
+  // @return the vertices demoted
+  std::unique_ptr<HexTopology> topo;
+  std::vector<std::vector<int>> boundary_next;  // neighbours along boundary quad edges
+  auto demote_in_line = [&]() -> long long {
+    if (std::count(kind.begin(), kind.end(), 1) == 0) return 0;
+    if (!topo) {
+      topo = std::make_unique<HexTopology>(hex_topology(mesh));
+      boundary_next.assign(mesh.V.rows(), {});
+      for (const int q : topo->boundary_faces)
+        for (int i = 0; i < 4; ++i) {
+          boundary_next[topo->faces[q][i]].push_back(topo->faces[q][(i + 1) % 4]);
+          boundary_next[topo->faces[q][(i + 1) % 4]].push_back(topo->faces[q][i]);
+        }
+    }
+    std::vector<int> demoted;
     const double straight = std::cos(20.0 * M_PI / 180);
-    for (const int q : topo.boundary_faces) {
-      const auto& f = topo.faces[q];
+    for (const int q : topo->boundary_faces) {
+      const auto& f = topo->faces[q];
       for (int i = 0; i < 4; ++i) {
         const int a = f[(i + 3) % 4], b = f[i], c = f[(i + 1) % 4];
         if (!kind[a] || !kind[b] || !kind[c]) continue;
@@ -437,15 +465,48 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
           }
         if (d < 0) continue;
         kind[d] = 0;
-        ++r.crease_demoted;
+        demoted.push_back(d);
       }
     }
-  }
+    // Each demoted vertex keeps to the patch, of those that touch its place on the crease, where
+    // most of its ordinary neighbours on the boundary lie (none: it stays free).  Free on the
+    // whole surface, one just inside a convex crease projects back onto it and its quad stays
+    // flat (anchor's first attempt at 10,000 hexes: one hex at -0.024 in the magnified space).
+    if (!demoted.empty() && !parts) {
+      if (!demoted_parts) {
+        int count = 0;
+        face_patch = surface_patches(surface, p.crease_angle_deg, count);
+        demoted_parts = std::make_unique<PatchSurface>(surface, face_patch, count);
+      }
+      for (const int d : demoted) {
+        Eigen::Vector3d on_crease;
+        creases.closest(mesh.V.row(d).transpose(), &on_crease);
+        std::map<int, int> votes;
+        for (const int u : boundary_next[d]) {
+          if (kind[u] != 0 || pinned[u] >= 0) continue;
+          Eigen::Vector3d cp;
+          int f = -1;
+          tree.squared_distance(mesh.V.row(u).transpose(), &cp, &f);
+          if (f < 0) continue;
+          const int P = face_patch[f];
+          if (demoted_parts->closest_on_patch(P, on_crease) <= 1e-6 * hv[d]) ++votes[P];
+        }
+        int best = -1;
+        for (const auto& [P, n] : votes)
+          if (best < 0 || n > votes[best]) best = P;
+        pinned[d] = best;
+      }
+    }
+    r.crease_demoted += static_cast<long long>(demoted.size());
+    return static_cast<long long>(demoted.size());
+  };
+  demote_in_line();
   project();
   for (int round = 0; round < p.slide_rounds; ++round) {
     if (p.fit_weight > 0) fit_targets();
     untangle(cm, held, p.untangle, mesh.V, &slide, p.fit_weight > 0 ? &anchors : nullptr);
     project();
+    if (demote_in_line() > 0) project();
     ++r.slide_rounds;
     if (round <= 1 && p.give_up_fraction > 0 && r.inverted_before >= 20) {
       const Eigen::VectorXd sj1 = scaled_jacobian(mesh);
@@ -610,3 +671,4 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
 }
 
 }  // namespace hexmag
+

@@ -329,6 +329,36 @@ TEST(OptimizeFeatures, NoQuadGetsThreeCornersInALineOnACrease) {
   EXPECT_GT(r.min_sj_after, 0.5);
 }
 
+// A demoted crease vertex keeps to its face.  Put just outside the cube's x edge (y = z = 0), a
+// vertex of the face y = 0 (or z = 0) projects onto the edge, onto the crease vertex below it,
+// and is demoted; free on the whole surface it would be pulled back onto the edge by every
+// projection that follows.  Its neighbours on the boundary lie on its own face, so it stays on
+// that face, off the edge.
+TEST(OptimizeFeatures, ADemotedCreaseVertexStaysOnItsFace) {
+  const TriMesh cube = test::box_surface();
+  for (const int face : {1, 2}) {  // the vertex's face: y = 0 or z = 0
+    const int other = 3 - face;
+    HexMesh m = test::grid(4, 4, 4, 1, 1, 1);
+    const std::vector<char> on_surface = boundary_of_unit_grid(m);
+    std::vector<char> feature = unit_cube_features(m);
+    Eigen::RowVector3d at(0.5, 0, 0);
+    at[other] = 0.25;
+    const Eigen::Index v = vertex_at(m, at);
+    ASSERT_GE(v, 0);
+    m.V(v, face) = -0.1;   // outside the face
+    m.V(v, other) = -0.01;  // and past the edge
+    feature[v] = 1;
+    OptimizeReport r;
+    const Status st = optimize_hex(cube, on_surface, feature, SurfaceLabels{}, OptimizeParams{}, m, &r);
+    ASSERT_TRUE(st.ok()) << "face " << face << ": " << st.message();
+    EXPECT_EQ(r.crease_demoted, 1);
+    EXPECT_FALSE(r.kept_input);
+    EXPECT_NEAR(m.V(v, face), 0, 1e-9) << "face " << face;
+    EXPECT_GT(m.V(v, other), 0.1 * 0.25) << "face " << face << ": on the edge";
+    EXPECT_GT(r.min_sj_after, 0.5) << "face " << face;
+  }
+}
+
 // A hex flattened to a scaled Jacobian between 0 and OptimizeParams::flat counts as inverted:
 // the optimizer reports it so and opens it.  With flat 0 it would pass as valid.
 TEST(OptimizeFeatures, AFlatHexCountsAsInverted) {
