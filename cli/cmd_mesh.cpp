@@ -84,9 +84,10 @@ int cmd_mesh(int argc, char** argv) {
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("slide-rounds", "N", "optimization rounds of the grid's mesh with the surface vertices sliding on the surface (the polycube's mesh has none: see --polish-rounds)", "3")
       .option("polish-rounds", "N", "then, once the grid's mesh is valid, short sliding rounds whose projection may not make a hex under 0.3 worse (the polycube's mesh has 20)", "0")
-      .option("worst-sweeps", "N", "last, up to N sweeps moving the vertices of the hexes under scaled Jacobian 0.6 one at a time to where their hexes' least scaled Jacobian is greatest, then up to --mean-sweeps raising the mean of those under --mean-below (both extractors; 0: off)", "10")
-      .option("mean-sweeps", "N", "with --worst-sweeps: sweeps of its second phase, raising the mean scaled Jacobian round the hexes under --mean-below (0: none)", "3")
-      .option("mean-below", "F", "with --worst-sweeps: the hexes whose vertices the second phase moves", "0.8")
+      .option("worst-sweeps", "N", "last, up to N sweeps moving the vertices of the hexes under --worst-below one at a time to where their hexes' least scaled Jacobian is greatest, then up to --mean-sweeps raising the mean of those under --mean-below (both extractors; 0: off)", "10")
+      .option("worst-below", "F", "with --worst-sweeps: the hexes whose vertices the first phase moves", "0.5")
+      .option("mean-sweeps", "N", "with --worst-sweeps: sweeps of its second phase, raising the mean scaled Jacobian round the hexes under --mean-below (0: none)", "10")
+      .option("mean-below", "F", "with --worst-sweeps: the hexes whose vertices the second phase moves", "0.9")
       .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; 3 lowers the Hausdorff distance of bunny00 and fandisk but the bunny's min scaled Jacobian with it, and elephant then keeps inverted hexes (see bench/README.md) (0: off)", "0")
       .option("fit-weight", "W", "pull of the grid mesh's surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md; the polycube's mesh always has 2)", "0")
       .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
@@ -98,6 +99,7 @@ int cmd_mesh(int argc, char** argv) {
   op.fit_weight = args.number("fit-weight", 0.0, 1e6);
   op.polish_rounds = static_cast<int>(args.integer("polish-rounds", 0, 1000));
   op.worst.sweeps = static_cast<int>(args.integer("worst-sweeps", 0, 1000));
+  op.worst.below = args.number("worst-below", 0.0, 1.0);
   op.worst.mean_sweeps = static_cast<int>(args.integer("mean-sweeps", 0, 1000));
   op.worst.mean_below = args.number("mean-below", 0.0, 1.0);
   GridParams gp;

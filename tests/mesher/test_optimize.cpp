@@ -70,7 +70,7 @@ TEST(WorstHexes, AMisplacedInteriorVertexGoesBackToTheRegularGrid) {
   m.V.row(centre) += Eigen::RowVector3d(0.1, 0.075, -0.05);
   const std::vector<char> held = boundary_of_unit_grid(m);
   ASSERT_LT(scaled_jacobian(m).minCoeff(), 0.9);
-  WorstParams p;  // every hex under 0.95 (the default 0.6 would leave this mesh as it is)
+  WorstParams p;  // every hex under 0.95 (the default 0.5 would leave this mesh as it is)
   p.below = 0.95;
   Eigen::VectorXd sj;
   const long long moves = raise_worst_hexes(m, held, Eigen::VectorXd::Constant(m.V.rows(), 0.5), same_place, Slide{}, p, sj);
@@ -151,6 +151,7 @@ TEST(WorstHexes, RaisesTheMinimumOfASpheresGridMesh) {
   ASSERT_NO_FATAL_FAILURE(sphere_grid(s, g));
   OptimizeParams off, on;
   on.worst.sweeps = 10;
+  on.worst.below = 0.6;  // the sphere's least hex is over the default 0.5
   HexMesh a = g.mesh, b = g.mesh;
   OptimizeReport ra, rb;
   ASSERT_TRUE(optimize_hex(s, g.on_surface, g.feature, g.labels, off, a, &ra).ok());

@@ -13,12 +13,17 @@
 
 namespace hexmag {
 
-/// The worst-first vertex search (raise_worst_hexes).
+/// The worst-first vertex search (raise_worst_hexes).  The first phase stops at 0.5, the second
+/// reaches the hexes under 0.9: the first phase raised the knot's and the bear's minimum to 0.6,
+/// far over issue 5's 0.3, and cost averages that the wider second phase wins back (`hexmag mesh`
+/// at 10,000 hexes, below / mean_sweeps / mean_below 0.6 / 3 / 0.8 against these: knot 0.600 /
+/// 0.848 against 0.501 / 0.850, bear 0.600 / 0.886 against 0.501 / 0.889, anchor 0.361 / 0.857
+/// against 0.368 / 0.865; bench/README.md, session 21).
 struct WorstParams {
   int sweeps = 10;          ///< of the first phase, at most; 0: no search
-  double below = 0.6;       ///< the hexes whose vertices' least scaled Jacobian the first phase raises
-  int mean_sweeps = 3;      ///< of the second phase, at most
-  double mean_below = 0.8;  ///< the hexes whose vertices' mean scaled Jacobian the second phase raises
+  double below = 0.5;       ///< the hexes whose vertices' least scaled Jacobian the first phase raises
+  int mean_sweeps = 10;     ///< of the second phase, at most
+  double mean_below = 0.9;  ///< the hexes whose vertices' mean scaled Jacobian the second phase raises
 };
 
 struct OptimizeParams {
