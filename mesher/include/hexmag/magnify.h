@@ -56,10 +56,13 @@ struct VolumeParams {
   int max_reductions = 12;   ///< after these the ROIs involved are not magnified at all
   /// Untangling of what the harmonic extension inverts.  theta = 0.5: on the 2x cylinder the
   /// default 1/128 left 3 of 13 tets inverted after 6 eps updates, 0.5 untangled all in 4.
+  /// Up to 10 eps updates without progress: with 4, the sphere with cylinder at factor 2 kept
+  /// one tet inverted, was cut to 1.75, and its polycube then failed (17 tets inverted); with
+  /// 10 it untangles (171 tets) and the polycube's mesh is 0.543 / 0.955 with 52 components.
   UntangleOptions untangle = [] {
     UntangleOptions o;
     o.theta = 0.5;
-    o.max_stalled = 4;
+    o.max_stalled = 10;
     return o;
   }();
 };

@@ -34,7 +34,14 @@ struct SegmentParams {
   /// Automatic ROI: mean feature size / segment feature size >= min_scale.  The paper's rule is
   /// min_scale = 1 (any segment thinner than average); a factor below 1.25 buys little.
   double min_scale = 1.25;
-  double max_scale = 4.0;            ///< cap on automatic scale factors
+  /// Cap on automatic scale factors: 2, the paper's (its Table 1: 1.5 to 2.2).  With 4, bunny00's
+  /// ears got 3.98, held about half of the hexes, and the rest lost its paws: `hexmag mesh` at
+  /// 10,000 hexes gave 0.500 / 0.857 with Hausdorff 26.5 / 52.5 per mille, against 0.330 / 0.881
+  /// and 18.8 / 25.8 with 2; at 9,000 to 11,000 hexes every mesh of the six public models is
+  /// valid with either cap; under 0.3 are anchor at 9,000 and 9,500 (0.268, 0.273) and elephant
+  /// at 9,500 (0.286) with 4, elephant at 9,000 with 2 (0.191 with VolumeParams' 10 stalled
+  /// updates, 0.501 with 4 of them) (bench/README.md, session 21).
+  double max_scale = 2.0;
   /// Automatic ROI also needs roi_aspect >= this: a protrusion (limb, ear, tusk; 1.02 to 13 on
   /// the public models with the deterministic skeleton) rather than the tapering corner of a
   /// thick part (a 2 x 1.5 x 1 box's corners: 0.31 to 0.63) or a bump of a few dozen faces
@@ -127,7 +134,7 @@ struct ThinRoiParams {
   long long target_hexes = 10000;
   double elements_across = 3;
   double min_factor = 1.25;
-  double max_scale = 4;
+  double max_scale = 2;  ///< as SegmentParams::max_scale
   double min_area_fraction = 0.002;
   int max_rois = 8;
 };
