@@ -305,9 +305,7 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       held[demoted] = 0;
     }
   }
-  // A crease vertex made an ordinary one (below) keeps to one of the crease's two patches: free
-  // on the whole surface, a vertex just inside a convex crease projects back onto it, and the
-  // quad it was taken off the crease for stays flat.
+  // the patch each demoted crease vertex keeps to (-1: none), and the patches (demote_in_line)
   std::unique_ptr<PatchSurface> demoted_parts;
   std::vector<int> face_patch, pinned(mesh.V.rows(), -1);
   Slide slide{Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), Eigen::MatrixX3d::Zero(mesh.V.rows(), 3), {}};
@@ -491,9 +489,12 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
           const int P = face_patch[f];
           if (demoted_parts->closest_on_patch(P, on_crease) <= 1e-6 * hv[d]) ++votes[P];
         }
-        int best = -1;
+        int best = -1, most = 0;
         for (const auto& [P, n] : votes)
-          if (best < 0 || n > votes[best]) best = P;
+          if (n > most) {
+            best = P;
+            most = n;
+          }
         pinned[d] = best;
       }
     }
@@ -671,4 +672,3 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
 }
 
 }  // namespace hexmag
-
