@@ -319,6 +319,8 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
   auto project_vertex = [&](Eigen::Index v, const Eigen::Vector3d& x) -> Eigen::Vector3d {
     Eigen::Vector3d cp, dir;
     const std::vector<int>* L = own(v);
+    // only a crease vertex moves along a line (a demoted one must not keep its crease's n2)
+    if (kind[v] != 1) slide.n2.row(v).setZero();
     if (kind[v] == 2) {
       if (L) parts->closest_corner(*L, x, &cp);
       else creases.closest_corner(x, &cp);
@@ -352,12 +354,10 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
       slide.n1.row(v) = n1.transpose();
       slide.n2.row(v) = dir.cross(n1).normalized().transpose();
     } else if (pinned[v] >= 0) {
-      slide.n2.row(v).setZero();  // a demoted crease vertex: no longer on a line
       Eigen::Vector3d n;
       demoted_parts->closest_on_patch(pinned[v], x, &cp, &n);
       slide.n1.row(v) = n.transpose();
     } else if (L) {
-      slide.n2.row(v).setZero();
       double best = std::numeric_limits<double>::infinity();
       for (const int P : *L) {
         Eigen::Vector3d y, n;
@@ -369,7 +369,6 @@ Status optimize_hex(const TriMesh& surface, const std::vector<char>& on_surface,
         }
       }
     } else {
-      slide.n2.row(v).setZero();
       slide.n1.row(v) = closest(x, cp).transpose();
     }
     return cp;
