@@ -67,6 +67,8 @@ int cmd_compare(int argc, char** argv) {
   if (!s) return fail(s);
   const long long target = args.has("target-hex") ? args.integer("target-hex", 100, 2000000) : c.pipeline.grid.target_hexes;
   ::mkdir(dir.c_str(), 0755);
+  // the counts are matched within 2% below, so each extraction's own correction aims closer
+  c.pipeline.grid.tol_hexes = 0.01;
   auto measure = [&](Side& side) -> Status {
     Status st = analyse(c, side.res.mesh, true, side.a, stages);
     if (!st) return Status::error(side.name + " mesh: " + st.message());

@@ -82,6 +82,8 @@ int cmd_mesh(int argc, char** argv) {
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
+      .option("lattice-shift", "F", "the grid's lattice moved by F elements along its axes (-0.5 to 0.5); without it the centred lattice is tried first, then the one shifted by 0.5 when a hex stays inverted or the least scaled Jacobian is under --retry-below", "0")
+      .option("retry-below", "F", "a valid grid mesh whose least scaled Jacobian is under F is followed by the shifted lattice, and the better mesh is kept (0: no retry)", "0.3")
       .option("slide-rounds", "N", "optimization rounds of the grid's mesh with the surface vertices sliding on the surface (the polycube's mesh has none: see --polish-rounds)", "3")
       .option("polish-rounds", "N", "then, once the grid's mesh is valid, short sliding rounds whose projection may not make a hex under 0.3 worse (the polycube's mesh has 20)", "0")
       .option("worst-sweeps", "N", "last, up to N sweeps moving the vertices of the hexes under --worst-below one at a time to where their hexes' least scaled Jacobian is greatest, then up to --mean-sweeps raising the mean of those under --mean-below (both extractors; 0: off)", "10")
@@ -183,6 +185,8 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube_retry_align = polycube_retry_align;
   pp.polycube_retry_below = polycube_retry_below;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
+  if (args.has("lattice-shift")) pp.grid_shifts = {args.number("lattice-shift", -0.5, 0.5)};
+  pp.grid_retry_below = args.number("retry-below", 0.0, 1.0);
   if (args.has("band")) pp.polycube_band = opts.surface.band;
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);

@@ -365,16 +365,41 @@ bool manifold_vertex_block(int mask) {
 
 Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
                     StageStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
   Status s = extract_once(tets, surface, p, out, stats);
-  // The pillowing adds about a layer of boundary hexes: with a hex count asked, the element
-  // size grows until the count is within 10% of it (two corrections at most).
-  for (int k = 0; k < 2 && s && p.pillow_patches && out.pillow_hexes > 0 && p.h == 0; ++k) {
+  int corrections = 0;
+  // h = (volume / N)^(1/3) fills the volume with N cells, but the padding adds a layer of hexes
+  // over the core (bunny00 at 10,000: 11,681 hexes; the pillowing adds about another).  With a
+  // count asked, the element size is corrected by (count / N)^(1/3) until the count is within
+  // tol_hexes of N, two corrections at most.  A correction that fails (a coarser core falling
+  // apart: the knot at 10,500 asked) is tried once more at half its step, in the logarithm;
+  // when that fails too, the last mesh that did not is kept.
+  bool halved = false;
+  for (int k = 0; k < 2 && s && p.h == 0; ++k) {
     const double ratio = static_cast<double>(out.mesh.H.rows()) / static_cast<double>(std::max<long long>(p.target_hexes, 1));
-    if (ratio < 1.1) break;
+    if (std::abs(ratio - 1) <= p.tol_hexes) break;
     GridParams q = p;
     q.h = out.h * std::cbrt(ratio);
-    if (stats) *stats = StageStats(stats->name);
-    s = extract_once(tets, surface, q, out, stats);
+    GridHexMesh next;
+    StageStats next_stats(stats ? stats->name : "");
+    Status c = extract_once(tets, surface, q, next, stats ? &next_stats : nullptr);
+    if (!c && !halved) {
+      halved = true;
+      q.h = out.h * std::pow(ratio, 1.0 / 6.0);
+      next_stats = StageStats(next_stats.name);
+      c = extract_once(tets, surface, q, next, stats ? &next_stats : nullptr);
+    }
+    if (!c) {
+      if (stats) stats->warn("the hex count is left at " + std::to_string(out.mesh.H.rows()) + ": " + c.message());
+      break;
+    }
+    out = std::move(next);
+    if (stats) *stats = std::move(next_stats);
+    ++corrections;
+  }
+  if (stats && s) {
+    stats->add("h_corrections", corrections);
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return s;
 }
@@ -412,7 +437,8 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
     g.n[a] = static_cast<int>(std::ceil((hi[a] - lo[a]) / g.h)) + 2;
     if (g.n[a] > 4000) return Status::error("grid extraction: element size too small for the volume");
   }
-  const Eigen::Vector3d centre_local = 0.5 * (lo + hi) - 0.5 * g.h * Eigen::Vector3d(g.n[0], g.n[1], g.n[2]);
+  const Eigen::Vector3d centre_local = 0.5 * (lo + hi) - 0.5 * g.h * Eigen::Vector3d(g.n[0], g.n[1], g.n[2]) +
+                                       p.shift * g.h * Eigen::Vector3d::Ones();
   g.origin = c + R * centre_local;
   if (g.cells() > 50'000'000) return Status::error("grid extraction: more than 5e7 grid cells");
   // signed distance at each lattice vertex: + inside, in units of h

@@ -1,6 +1,8 @@
 #include "hexmag/pipeline.h"
 
 #include <chrono>
+#include <cstdio>
+#include <optional>
 
 #include "hexmag/map_back.h"
 #include "hexmag/quality.h"
@@ -126,20 +128,50 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
   }
   out.extractor = "grid";
   out.polycube_align = 0;
-  for (size_t a = 0; a < p.core_offsets.size(); ++a) {
+  const size_t shifts = std::max<size_t>(p.grid_shifts.size(), 1);
+  const size_t attempts = p.core_offsets.size() * shifts;
+  // a valid mesh under grid_retry_below, kept while the next shifted lattice is tried
+  struct Kept {
+    GridHexMesh grid;
+    HexMesh mesh;
+    double core_offset, shift, least;
+  };
+  std::optional<Kept> kept;
+  for (size_t a = 0; a < attempts; ++a) {
     GridParams gp = p.grid;
-    gp.core_offset = p.core_offsets[a];
+    gp.core_offset = p.core_offsets[a / shifts];
+    gp.shift = p.grid_shifts.empty() ? 0.0 : p.grid_shifts[a % shifts];
     say("extracting the hex mesh");
     StageStats ex("extract grid");
     if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) return s;
     ex.add("core_offset", gp.core_offset);
+    ex.add("shift", gp.shift);
     st.push_back(ex);
     out.core_offset = gp.core_offset;
-    const bool last = a + 1 == p.core_offsets.size();
-    const std::string what = "core offset " + std::to_string(gp.core_offset) + ": trying a thicker padding";
-    if (!finish(what.c_str(), !last, p.optimize)) continue;
+    out.grid_shift = gp.shift;
+    const bool last = a + 1 == attempts, last_shift = (a + 1) % shifts == 0;
+    char what[160];
+    std::snprintf(what, sizeof what, "core offset %g and lattice shift %g: trying %s", gp.core_offset, gp.shift,
+                  last_shift ? "a thicker padding" : "a shifted lattice");
+    if (!finish(what, !last && !kept, p.optimize)) continue;
     if (!s) return s;
-    if (out.optimized) break;
+    if (!out.optimized) break;  // the last attempt, or one after a kept mesh: kept is restored below
+    const double least = scaled_jacobian(out.mesh).minCoeff();
+    if (kept && kept->least >= least) break;
+    kept.reset();
+    if (least >= p.grid_retry_below || last_shift) break;
+    kept = Kept{out.grid, out.mesh, gp.core_offset, gp.shift, least};
+    st.back().warn("the least scaled Jacobian is " + std::to_string(least) + ", under " +
+                   std::to_string(p.grid_retry_below) + ": a shifted lattice follows");
+  }
+  if (kept) {
+    out.grid = std::move(kept->grid);
+    out.mesh = std::move(kept->mesh);
+    out.core_offset = kept->core_offset;
+    out.grid_shift = kept->shift;
+    out.optimized = Status{};
+    st.back().warn("the mesh of lattice shift " + std::to_string(out.grid_shift) + " is kept (least scaled Jacobian " +
+                   std::to_string(kept->least) + ")");
   }
   return {};
 }

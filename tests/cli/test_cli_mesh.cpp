@@ -22,7 +22,7 @@ TEST(CliMesh, BearIsValidAndItsRoisHoldSmallerHexes) {
   EXPECT_TRUE(j["success"].get<bool>());
   EXPECT_EQ(j["quality"]["inverted_count"].get<long long>(), 0);
   EXPECT_GT(j["quality"]["min_scaled_jacobian"].get<double>(), 0.0);
-  EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 3000.0, 0.3 * 3000);
+  EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 3000.0, 0.05 * 3000);
   // the written mesh is the reported one
   HexMesh m;
   MeshData data;
@@ -57,6 +57,25 @@ TEST(CliMesh, NoRoiGivesAUniformMesh) {
     EXPECT_GT(b["ratio_to_far"].get<double>(), 1 / 1.5);
     EXPECT_LT(b["ratio_to_far"].get<double>(), 1.5);
   }
+}
+
+// --retry-below 1: every valid mesh is followed by the shifted lattice's, and the one with the
+// greater least scaled Jacobian is kept.
+TEST(CliMesh, TheShiftedLatticesMeshIsKeptOnlyWhenItIsBetter) {
+  const std::string out = test::tmp_path("bear_retry.vtu"), rep = test::tmp_path("bear_retry.report.json");
+  const CliRun c = run("mesh " + model("bear") + " -o " + out + " --target-hex 2000 --roi none --retry-below 1");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(rep);
+  std::vector<double> shifts, least;
+  for (const auto& st : j["stages"]) {
+    if (st["name"] == "extract grid") shifts.push_back(st["sizes"]["shift"].get<double>());
+    if (st["name"] == "optimize") least.push_back(st["sizes"]["min_sj"].get<double>());
+  }
+  ASSERT_EQ(shifts.size(), 2u);
+  EXPECT_EQ(shifts[0], 0.0);
+  EXPECT_EQ(shifts[1], 0.5);
+  ASSERT_EQ(least.size(), 2u);
+  EXPECT_NEAR(j["quality"]["min_scaled_jacobian"].get<double>(), std::max(least[0], least[1]), 1e-9);
 }
 
 // --pillow (experimental): the plate's hole crease circle, oblique to the grid over most of

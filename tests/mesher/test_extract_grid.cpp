@@ -74,6 +74,57 @@ TEST(ExtractGrid, SphereGivesAManifoldMeshWithItsSurfaceOnTheSphere) {
   RecordProperty("avg_sj", std::to_string(r.avg_sj_after));
 }
 
+// h = (volume / N)^(1/3) alone gives more than N hexes, the padding being a layer over the
+// core; the element size is corrected until the count is within tol_hexes of N.
+TEST(ExtractGrid, TheCountAskedIsMetWithinItsTolerance) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.target_hexes = 2000;
+  p.tol_hexes = 1;
+  GridHexMesh first, corrected;
+  ASSERT_TRUE(extract_grid(t, s, p, first).ok());
+  EXPECT_GT(first.mesh.H.rows(), 1.1 * 2000) << "the uncorrected count (measured: 2,360; corrected 2,011)";
+  p.tol_hexes = 0.05;
+  StageStats st;
+  ASSERT_TRUE(extract_grid(t, s, p, corrected, &st).ok());
+  EXPECT_NEAR(static_cast<double>(corrected.mesh.H.rows()), 2000.0, 0.05 * 2000);
+  EXPECT_GT(corrected.h, first.h);
+  double corrections = 0;
+  for (const auto& [k, v] : st.figures)
+    if (k == "h_corrections") corrections = v;
+  EXPECT_GE(corrections, 1);
+  RecordProperty("counts", std::to_string(first.mesh.H.rows()) + " -> " + std::to_string(corrected.mesh.H.rows()));
+}
+
+// A shifted lattice has the same element size, its vertices half an element off the centred
+// one's along each axis.
+TEST(ExtractGrid, AShiftedLatticeMovesTheCellsNotTheirSize) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.h = 0.2;
+  GridHexMesh a, b;
+  ASSERT_TRUE(extract_grid(t, s, p, a).ok());
+  p.shift = 0.5;
+  ASSERT_TRUE(extract_grid(t, s, p, b).ok());
+  EXPECT_EQ(b.h, a.h);
+  auto core_vertices = [](const GridHexMesh& g) {
+    std::vector<Eigen::Vector3d> v;
+    for (Eigen::Index e = 0; e < g.core_hexes; ++e)
+      for (int k = 0; k < 8; ++k) v.push_back(g.mesh.V.row(g.mesh.H(e, k)).transpose());
+    return v;
+  };
+  const auto va = core_vertices(a), vb = core_vertices(b);
+  ASSERT_FALSE(vb.empty());
+  double nearest = 1e30;
+  for (const auto& x : vb)
+    for (const auto& y : va) nearest = std::min(nearest, (x - y).norm());
+  EXPECT_NEAR(nearest, 0.5 * std::sqrt(3.0) * p.h, 1e-9);
+}
+
 TEST(ExtractGrid, TooLargeAnElementIsAnError) {
   const TriMesh s = uv_sphere(1.0, 16);
   TetMesh t;
@@ -170,6 +221,7 @@ TEST(ExtractGrid, KeepsOnlyTheLargestPartOfTheCore) {
   ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
   GridParams p;
   p.target_hexes = 1500;
+  p.tol_hexes = 1;  // the first element size's lattice, whose core has the small sphere's part
   GridHexMesh g;
   ASSERT_TRUE(extract_grid(t, s, p, g).ok());
   EXPECT_GT(g.detached_cells, 0);

@@ -41,6 +41,7 @@ void sphere_grid(const TriMesh& s, GridHexMesh& g) {
   ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
   GridParams gp;
   gp.target_hexes = 2000;
+  gp.tol_hexes = 1;  // the first lattice, whose figures the tests below quote
   ASSERT_TRUE(extract_grid(t, s, gp, g).ok());
 }
 

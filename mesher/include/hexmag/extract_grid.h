@@ -17,10 +17,14 @@ namespace hexmag {
 struct GridParams {
   double h = 0;               ///< element size (0: from target_hexes)
   long long target_hexes = 10000;  ///< element count aimed at when h = 0 (core and padding)
+  double tol_hexes = 0.05;          ///< with h = 0, the count is corrected to within this fraction of it
   /// A cell joins the core when all its corners lie inside, at least this many h from the surface:
   /// the padding layer is then between core_offset and about 1 + core_offset elements thick.
   double core_offset = 0.1;
   int max_repair_rounds = 20;  ///< rounds of non-manifold repair
+  /// The lattice moved by this many h along each of its axes from its centred position: another
+  /// alignment of the same cells against the surface, for a second attempt.
+  double shift = 0;
   /// Orient the grid by the volume's principal axes; false: along x, y, z (for parts whose faces
   /// are axis-aligned, as the generated plate and bracket are: their principal axes are diagonal).
   bool principal_axes = true;

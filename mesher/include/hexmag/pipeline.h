@@ -26,6 +26,14 @@ struct PipelineParams {
   /// (Hausdorff 7.7 per mille at 11,696 hexes, against 42 at 0.35) but left hexes inverted where
   /// parts are thin; the thicker paddings rescue those.
   std::vector<double> core_offsets = {0.1, 0.35, 0.6};
+  /// Lattice shifts (GridParams::shift) tried at each core offset before the next offset: the
+  /// same element size, aligned otherwise against creases and thin parts.  Anchor at 9,954
+  /// hexes kept a hex inverted at every offset with the centred lattice.
+  std::vector<double> grid_shifts = {0, 0.5};
+  /// A valid grid mesh whose least scaled Jacobian is under this is followed by the next
+  /// shifted lattice at the same core offset, and the mesh with the greater least scaled
+  /// Jacobian is kept (issue 5's bound; 0: the first valid mesh is kept).
+  double grid_retry_below = 0.3;
   /// The uniform mesher of the magnified volume: "grid", or "polycube" (extract_polycube.h; its
   /// target_hexes is grid.target_hexes).  When the polycube fails at any step or its mesh keeps
   /// an inverted hex, the grid extractor runs instead and the stage says why.
@@ -65,6 +73,7 @@ struct PipelineResult {
   GridHexMesh grid;          ///< the uniform mesh of the magnified volume (optimized there)
   HexMesh mesh;              ///< the adaptive mesh in the original space
   double core_offset = 0;    ///< the one that was kept (grid extractor)
+  double grid_shift = 0;     ///< the lattice shift that was kept (grid extractor)
   std::string extractor;     ///< the extractor whose mesh this is: "grid" or "polycube"
   /// Why the polycube extractor was not kept, when it was asked for ("" otherwise).
   std::string polycube_failure;
