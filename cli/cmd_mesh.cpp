@@ -68,7 +68,7 @@ int cmd_mesh(int argc, char** argv) {
             "optimize it with its surface vertices sliding on the input.  --roi none gives the\n"
             "uniform mesh by the same pipeline.");
   args.positional("INPUT", "closed triangle surface (.off .obj .stl .ply)")
-      .option("output", "FILE", "hex mesh (.vtu with scaled Jacobian and ROI per cell, .vtk, .mesh, .msh)", "mesh.vtu")
+      .option("output", "FILE", "hex mesh (.vtu with scaled Jacobian, ROI, padding and surface distance (per mille) per cell, .vtk, .mesh, .msh)", "mesh.vtu")
       .option("target-hex", "N", "number of hexes aimed at", "10000")
       .option("extractor", "grid|polycube", "uniform hex mesher of the magnified volume: the grid, or the polycube (experimental; when it fails, the grid runs instead and the report says why)", "grid")
       .option("polycube", "FILE", "with --extractor polycube: write the polycube's surface, coloured by label (.ply or .off)")
@@ -245,6 +245,8 @@ int cmd_mesh(int argc, char** argv) {
     DataArray layer{"padding", 1, std::vector<double>(mesh.H.rows(), 0.0), true};
     for (Eigen::Index e = gm.core_hexes; e < mesh.H.rows(); ++e) layer.values[e] = 1;
     data.cell_data = {sjd, roi, layer};
+    if (q.surface_distance.size() == mesh.H.rows())
+      data.cell_data.push_back({"surface_distance", 1, std::vector<double>(q.surface_distance.data(), q.surface_distance.data() + q.surface_distance.size())});
   }
   if (!(s = write_hex_mesh(output, mesh, &data))) return fail(s);
   const MeshData tdata = tet_map_data(vm);

@@ -21,7 +21,7 @@ int cmd_quality(int argc, char** argv) {
   args.positional("MESH", "hex mesh")
       .option("surface", "REF", "reference triangle surface for the Hausdorff distance")
       .option("json", "FILE", "write the report as JSON")
-      .option("output", "FILE", "write the mesh with per-cell scaled Jacobian (.vtu or .vtk)")
+      .option("output", "FILE", "write the mesh with per-cell scaled Jacobian, and with --surface each hex's distance from it (surface_distance, per mille of its diagonal) (.vtu or .vtk)")
       .option("bins", "N", "bins of the scaled-Jacobian histogram", "10");
   if (!args.parse(argc, argv, 2)) return 0;
   QualityParams params;
@@ -69,6 +69,8 @@ int cmd_quality(int argc, char** argv) {
     MeshData data;
     const Eigen::VectorXd sj = scaled_jacobian(mesh);
     data.cell_data.push_back({"scaled_jacobian", 1, std::vector<double>(sj.data(), sj.data() + sj.size())});
+    if (rep.surface_distance.size() == mesh.H.rows())
+      data.cell_data.push_back({"surface_distance", 1, std::vector<double>(rep.surface_distance.data(), rep.surface_distance.data() + rep.surface_distance.size())});
     s = write_hex_mesh(args.str("output"), mesh, &data);
     if (!s) {
       std::cerr << "hexmag quality: " << s.message() << "\n";

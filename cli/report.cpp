@@ -35,6 +35,7 @@ nlohmann::json to_json(const QualityReport& r) {
     j["hausdorff_ref_to_mesh_permille"] = r.hausdorff_ref_to_mesh;
     j["hausdorff_mesh_to_ref_at"] = {r.hausdorff_mesh_to_ref_at[0], r.hausdorff_mesh_to_ref_at[1], r.hausdorff_mesh_to_ref_at[2]};
     j["hausdorff_ref_to_mesh_at"] = {r.hausdorff_ref_to_mesh_at[0], r.hausdorff_ref_to_mesh_at[1], r.hausdorff_ref_to_mesh_at[2]};
+    j["hexes_off_surface"] = r.hexes_off_surface;
   }
   return j;
 }

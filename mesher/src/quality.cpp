@@ -149,7 +149,8 @@ void sample_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
 }
 
 // Largest distance from the samples of `from` to `to`, and the sample where it is attained.
-double one_sided(const TriMesh& from, const TriangleTree& to, double spacing, Eigen::Vector3d* at) {
+double one_sided(const TriMesh& from, const TriangleTree& to, double spacing, Eigen::Vector3d* at,
+                 std::vector<double>* per_triangle = nullptr) {
   // each triangle's farthest sample in parallel (the first of equals), then the farthest of
   // those in triangle order: the point the serial scan over the samples would keep
   const Eigen::Index nf = from.F.rows();
@@ -177,6 +178,10 @@ double one_sided(const TriMesh& from, const TriangleTree& to, double spacing, Ei
       where = far_at[f];
     }
   if (at) *at = where;
+  if (per_triangle) {
+    per_triangle->resize(far.size());
+    for (size_t f = 0; f < far.size(); ++f) (*per_triangle)[f] = std::sqrt(far[f]);
+  }
   return std::sqrt(worst);
 }
 
@@ -238,10 +243,10 @@ TriMesh hex_boundary_surface(const HexMesh& mesh) {
 }
 
 std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing,
-                                             std::array<Eigen::Vector3d, 2>* where) {
+                                             std::array<Eigen::Vector3d, 2>* where, std::vector<double>* a_far) {
   const TriangleTree ta(a.V, a.F), tb(b.V, b.F);
   std::array<Eigen::Vector3d, 2> at;
-  const std::pair<double, double> d{one_sided(a, tb, spacing, &at[0]), one_sided(b, ta, spacing, &at[1])};
+  const std::pair<double, double> d{one_sided(a, tb, spacing, &at[0], a_far), one_sided(b, ta, spacing, &at[1])};
   if (where) *where = at;
   return d;
 }
@@ -303,7 +308,16 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
         (reference->V.colwise().maxCoeff() - reference->V.colwise().minCoeff()).norm();
     const TriMesh boundary = hex_boundary_surface(mesh);
     std::array<Eigen::Vector3d, 2> at;
-    const auto [m2r, r2m] = hausdorff_distance(boundary, *reference, params.hausdorff_spacing_rel * diag, &at);
+    std::vector<double> far;
+    const auto [m2r, r2m] = hausdorff_distance(boundary, *reference, params.hausdorff_spacing_rel * diag, &at, &far);
+    // hex_boundary_surface makes 4 triangles of each boundary quad, in t.boundary_faces' order
+    r.surface_distance = Eigen::VectorXd::Zero(mesh.H.rows());
+    for (size_t i = 0; i < t.boundary_faces.size(); ++i) {
+      const int hex = t.face_hex[t.boundary_faces[i]][0];
+      for (int k = 0; k < 4; ++k)
+        r.surface_distance[hex] = std::max(r.surface_distance[hex], 1000.0 * far[4 * i + k] / diag);
+    }
+    r.hexes_off_surface = (r.surface_distance.array() > 3.0).count();
     r.hausdorff_mesh_to_ref_at = at[0];
     r.hausdorff_ref_to_mesh_at = at[1];
     r.has_hausdorff = true;
@@ -355,11 +369,10 @@ std::string format_quality_table(const QualityReport& r) {
          num(r.hausdorff_permille, "%.3f") + "  (mesh->ref " + num(r.hausdorff_mesh_to_ref, "%.3f") +
              ", ref->mesh " + num(r.hausdorff_ref_to_mesh, "%.3f") + ")");
   if (r.has_hausdorff) {
-    auto point = [&](const Eigen::Vector3d& x) {
-      return "(" + num(x[0], "%.4g") + ", " + num(x[1], "%.4g") + ", " + num(x[2], "%.4g") + ")";
-    };
     line("  largest mesh->ref at", point(r.hausdorff_mesh_to_ref_at));
     line("  largest ref->mesh at", point(r.hausdorff_ref_to_mesh_at));
+    line("  hexes over 3 per mille off", num(static_cast<double>(r.hexes_off_surface), "%.0f") +
+                                             "  (cell data surface_distance)");
   }
   return out;
 }

@@ -1,6 +1,7 @@
 // hexmag mesh end to end on public models at a small size (checks that can fail).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cli/cli_util.h"
@@ -31,6 +32,12 @@ TEST(CliMesh, BearIsValidAndItsRoisHoldSmallerHexes) {
   EXPECT_GT(scaled_jacobian(m).minCoeff(), 0.0);
   ASSERT_NE(data.find_cell("scaled_jacobian"), nullptr);
   ASSERT_NE(data.find_cell("roi"), nullptr);
+  // where the boundary misses the surface, hex by hex: its largest is the Hausdorff distance
+  const DataArray* dist = data.find_cell("surface_distance");
+  ASSERT_NE(dist, nullptr);
+  ASSERT_EQ(dist->values.size(), static_cast<size_t>(m.H.rows()));
+  EXPECT_NEAR(*std::max_element(dist->values.begin(), dist->values.end()),
+              j["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), 1e-6);
   // adaptivity: hexes per unit volume in each ROI box over those far from every box is at least
   // half the factor cubed
   ASSERT_EQ(j["adaptivity"]["boxes"].size(), j["rois"].size());

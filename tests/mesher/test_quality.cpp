@@ -279,3 +279,25 @@ TEST(Hausdorff, HexGridBoundaryFitsItsBox) {
   const QualityReport s = report(g, &shifted);
   EXPECT_NEAR(s.hausdorff_permille, 1000 * 0.02 / std::sqrt(1.5 * 1.5 + 1 + 4), 1e-9);
 }
+
+// Hex by hex: a grid 10% taller than its box is off the box by 0.1 on the top hexes' boundary
+// faces (their top and the parts of their sides above the box), on none of the bottom ones.
+TEST(Hausdorff, SurfaceDistanceSaysWhichHexesMissTheSurface) {
+  const HexMesh g = test::grid(2, 2, 2, 1.0, 1.0, 1.1);
+  const TriMesh box = test::box_surface(1, 1, 1);
+  const QualityReport r = report(g, &box);
+  ASSERT_EQ(r.surface_distance.size(), g.H.rows());
+  const double top = 1000 * 0.1 / std::sqrt(3.0);
+  for (Eigen::Index e = 0; e < g.H.rows(); ++e) {
+    double z = 0;
+    for (int k = 0; k < 8; ++k) z += g.V(g.H(e, k), 2) / 8;
+    if (z > 0.55) {
+      EXPECT_NEAR(r.surface_distance[e], top, 1e-9) << e;
+    } else {
+      EXPECT_LT(r.surface_distance[e], 1e-9) << e;
+    }
+  }
+  EXPECT_EQ(r.hexes_off_surface, 4);
+  EXPECT_NEAR(r.hausdorff_mesh_to_ref, top, 1e-9);
+  EXPECT_TRUE(report(g).surface_distance.size() == 0) << "no reference, no distances";
+}

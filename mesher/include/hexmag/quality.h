@@ -71,6 +71,11 @@ struct QualityReport {
   double hausdorff_ref_to_mesh = 0;    ///< per mille
   Eigen::Vector3d hausdorff_mesh_to_ref_at = Eigen::Vector3d::Zero();  ///< boundary sample farthest from the reference
   Eigen::Vector3d hausdorff_ref_to_mesh_at = Eigen::Vector3d::Zero();  ///< reference sample farthest from the boundary
+  /// #H with a reference (empty without): per mille of its diagonal, the distance from it of the
+  /// farthest sample on the hex's boundary faces (0 for a hex with none), the mesh -> reference
+  /// direction hex by hex, to show where the boundary misses the surface
+  Eigen::VectorXd surface_distance;
+  long long hexes_off_surface = 0;  ///< hexes whose surface_distance is over 3 per mille (issue 5's bound)
 };
 
 /// Measure a hex mesh.
@@ -83,9 +88,11 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
 /// Two-sided Hausdorff distance between triangle surfaces, by sampling each at the given spacing
 /// (vertices, edges and interior points) and querying the other exactly (AABB tree).
 /// @param[out] where  nullptr, or the sample of a farthest from b and the sample of b farthest from a
+/// @param[out] a_far  nullptr, or #F of a: the distance from b of each triangle's farthest sample
 /// @return {a -> b, b -> a} in absolute units
 std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing,
-                                             std::array<Eigen::Vector3d, 2>* where = nullptr);
+                                             std::array<Eigen::Vector3d, 2>* where = nullptr,
+                                             std::vector<double>* a_far = nullptr);
 
 /// Boundary of a hex mesh as triangles: each boundary quad becomes 4 triangles around its centre,
 /// which follows the bilinear face more closely than either diagonal split and does not depend
