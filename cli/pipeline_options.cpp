@@ -12,7 +12,7 @@ void declare_segment_options(Args& args) {
       .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
       .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
       .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
-      .option("max-scale", "F", "cap on automatic scale factors, the paper's 2 by default (hexmag mesh bunny00.off: 0.33/0.88 and Hausdorff 26 per mille at 2, 0.50/0.86 and 53 at 4: see bench/README.md)", "2")
+      .option("max-scale", "F", "cap on automatic scale factors, the paper's 2 by default (hexmag mesh bunny00.off: 0.49/0.88 and Hausdorff 24 per mille at 2, 0.46/0.85 and 65 at 4: see bench/README.md)", "2")
       .option("merge-ratio", "F", "merge neighbouring segments whose sizes differ by less", "1.6")
       .option("min-aspect", "F", "automatic ROI needs area / (2 pi size^2) >= F (a protrusion)", "1")
       .option("min-bulge", "F",
