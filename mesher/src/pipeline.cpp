@@ -155,7 +155,10 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
                   last_shift ? "a thicker padding" : "a shifted lattice");
     if (!finish(what, !last && !kept, p.optimize)) continue;
     if (!s) return s;
-    if (!out.optimized) break;  // the last attempt, or one after a kept mesh: kept is restored below
+    if (!out.optimized) {
+      if (kept) break;  // restored below
+      continue;         // the next attempt (after the last, its failure is the result)
+    }
     const double least = scaled_jacobian(out.mesh).minCoeff();
     if (kept && kept->least >= least) break;
     kept.reset();
