@@ -275,6 +275,9 @@ int cmd_mesh(int argc, char** argv) {
                    {"h_magnified", gm.h},
                    {"core_hexes", gm.core_hexes},
                    {"padding_hexes", gm.padding_hexes},
+                   {"hex_count_asked", gp.target_hexes},
+                   {"core_offset", res.core_offset},
+                   {"lattice_shift", res.grid_shift},
                    {"success", opt.ok() && q.inverted_count == 0},
                    {"stages", to_json(stages)}};
   if (!(s = write_json(report_path, j))) return fail(s);

@@ -83,6 +83,8 @@ TEST(CliMesh, TheShiftedLatticesMeshIsKeptOnlyWhenItIsBetter) {
   EXPECT_EQ(shifts[1], 0.5);
   ASSERT_EQ(least.size(), 2u);
   EXPECT_NEAR(j["quality"]["min_scaled_jacobian"].get<double>(), std::max(least[0], least[1]), 1e-9);
+  EXPECT_EQ(j["lattice_shift"].get<double>(), least[1] > least[0] ? 0.5 : 0.0) << "the report names the lattice kept";
+  EXPECT_EQ(j["hex_count_asked"].get<long long>(), 2000);
 }
 
 // --pillow (experimental): the plate's hole crease circle, oblique to the grid over most of
