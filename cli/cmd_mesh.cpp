@@ -107,6 +107,8 @@ int cmd_mesh(int argc, char** argv) {
   GridParams gp;
   gp.target_hexes = args.integer("target-hex", 100, 5000000);
   gp.core_offset = args.number("core-offset", 0.0, 3.0);
+  const double lattice_shift = args.number("lattice-shift", -0.5, 0.5);
+  const double retry_below = args.number("retry-below", 0.0, 1.0);
   if (args.str("grid-axes") != "principal" && args.str("grid-axes") != "xyz")
     throw UsageError("--grid-axes: 'principal' or 'xyz' expected, not '" + args.str("grid-axes") + "'");
   gp.principal_axes = args.str("grid-axes") == "principal";
@@ -185,8 +187,8 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube_retry_align = polycube_retry_align;
   pp.polycube_retry_below = polycube_retry_below;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
-  if (args.has("lattice-shift")) pp.grid_shifts = {args.number("lattice-shift", -0.5, 0.5)};
-  pp.grid_retry_below = args.number("retry-below", 0.0, 1.0);
+  if (args.has("lattice-shift")) pp.grid_shifts = {lattice_shift};
+  pp.grid_retry_below = retry_below;
   if (args.has("band")) pp.polycube_band = opts.surface.band;
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
