@@ -143,7 +143,13 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     gp.shift = p.grid_shifts.empty() ? 0.0 : p.grid_shifts[a % shifts];
     say("extracting the hex mesh");
     StageStats ex("extract grid");
-    if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) return s;
+    if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) {
+      if (!kept) return s;
+      ex.warn(s.message() + ": the kept mesh stays");
+      st.push_back(ex);
+      s = Status{};
+      break;
+    }
     ex.add("core_offset", gp.core_offset);
     ex.add("shift", gp.shift);
     st.push_back(ex);
