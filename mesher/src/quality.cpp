@@ -227,8 +227,11 @@ Eigen::VectorXd scaled_jacobian(const HexMesh& mesh) {
   return sj;
 }
 
-TriMesh hex_boundary_surface(const HexMesh& mesh) {
-  const HexTopology t = hex_topology(mesh);
+namespace {
+
+// hex_boundary_surface on a topology already built: triangles 4 i .. 4 i + 3 are those of the
+// boundary quad t.boundary_faces[i]
+TriMesh boundary_triangles(const HexMesh& mesh, const HexTopology& t) {
   const Eigen::Index nv = mesh.V.rows(), nq = static_cast<Eigen::Index>(t.boundary_faces.size());
   TriMesh s;
   s.V.resize(nv + nq, 3);
@@ -241,6 +244,10 @@ TriMesh hex_boundary_surface(const HexMesh& mesh) {
   }
   return s;
 }
+
+}  // namespace
+
+TriMesh hex_boundary_surface(const HexMesh& mesh) { return boundary_triangles(mesh, hex_topology(mesh)); }
 
 std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b, double spacing,
                                              std::array<Eigen::Vector3d, 2>* where, std::vector<double>* a_far) {
@@ -306,11 +313,11 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     if (reference->F.rows() == 0) return Status::error("quality: the reference surface is empty");
     const double diag =
         (reference->V.colwise().maxCoeff() - reference->V.colwise().minCoeff()).norm();
-    const TriMesh boundary = hex_boundary_surface(mesh);
+    const TriMesh boundary = boundary_triangles(mesh, t);
     std::array<Eigen::Vector3d, 2> at;
     std::vector<double> far;
     const auto [m2r, r2m] = hausdorff_distance(boundary, *reference, params.hausdorff_spacing_rel * diag, &at, &far);
-    // hex_boundary_surface makes 4 triangles of each boundary quad, in t.boundary_faces' order
+    // 4 triangles of each boundary quad, in t.boundary_faces' order
     r.surface_distance = Eigen::VectorXd::Zero(mesh.H.rows());
     for (size_t i = 0; i < t.boundary_faces.size(); ++i) {
       const int hex = t.face_hex[t.boundary_faces[i]][0];
