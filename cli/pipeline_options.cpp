@@ -36,6 +36,7 @@ SegmentParams read_segment_options(const Args& args) {
 void declare_magnify_options(Args& args) {
   declare_segment_options(args);
   args.option("band", "F", "free band around an ROI, in widths of its box base (the wider, the gentler the size transition; hexmag mesh --extractor polycube uses 0.5 unless this is given)", "1")
+      .option("merge-after", "N", "two ROIs whose surfaces still meet after N factor reductions of both are magnified together, by one similarity (elephant's tusk beside its trunk; -1: never)", "3")
       .option("tet-volume", "F", "max tet volume / bbox diagonal^3 (0: no bound)", "1e-4")
       .option("tet-quality", "F", "TetGen radius-edge bound, >= 1.1 (0: none)", "1.5");
 }
@@ -46,6 +47,7 @@ MagnifyOptions read_magnify_options(const Args& args) {
   MagnifyParams& mp = o.surface;
   VolumeParams& vp = o.volume;
   mp.band = args.number("band", 0.0, 10.0);
+  vp.merge_after = static_cast<int>(args.integer("merge-after", -1, 100));
   vp.tet.max_volume_rel = args.number("tet-volume", 0.0, 1.0);
   if (vp.tet.max_volume_rel > 0 && vp.tet.max_volume_rel < 1e-7)
     throw UsageError("--tet-volume: at least 1e-7 (or 0); smaller bounds ask for billions of tets");
@@ -95,6 +97,7 @@ nlohmann::json rois_json(const VolumeMagnification& vm) {
     a.push_back({{"id", r.id},
                  {"scale_asked", r.scale_asked},
                  {"scale_used", r.scale_used},
+                 {"together", r.together},
                  {"volume_before", r.volume_before},
                  {"volume_after", r.volume_after},
                  {"box", {{"centre", {r.box.centre.x(), r.box.centre.y(), r.box.centre.z()}},

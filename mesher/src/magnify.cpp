@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <string>
 
 #include "adapters/cgal_adapters.h"
 
@@ -43,12 +44,36 @@ Status magnify_surface(const Segmentation& seg, const MagnifyParams& p, SurfaceM
     if (stats) stats->add("rois", 0);
     return {};
   }
+  // groups: one similarity about the members' mean box centre
+  for (size_t q = 0; q < p.together.size(); ++q) {
+    std::vector<RoiMagnification*> members;
+    for (auto& r : out.rois)
+      if (std::find(p.together[q].begin(), p.together[q].end(), r.id) != p.together[q].end()) members.push_back(&r);
+    if (members.size() < 2) continue;
+    Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+    double weight = 0;
+    for (const auto* r : members) {
+      if (r->scale[1] != r->scale[0] || r->scale[2] != r->scale[0] || r->scale != members[0]->scale)
+        return Status::error("magnify: ROIs magnified together need one uniform factor (ROI " + std::to_string(r->id) + ")");
+      const double w = std::max<double>(1, static_cast<double>(r->control_vertices));
+      pivot += w * r->box.centre;
+      weight += w;
+    }
+    pivot /= weight;
+    for (auto* r : members) {
+      r->group = static_cast<int>(q);
+      r->pivot = pivot;
+    }
+  }
   for (Eigen::Index v = 0; v < nv; ++v) {
     if (owner[v] < 0) continue;
     const auto& r = out.rois[owner[v]];
     control.push_back(static_cast<int>(v));
-    Eigen::MatrixX3d x = m.V.row(v);
-    targets.push_back(magnify_in_box(r.box, r.scale, x).row(0).transpose());
+    const Eigen::Vector3d x = m.V.row(v).transpose();
+    if (r.group >= 0)
+      targets.push_back(r.pivot + r.scale[0] * (x - r.pivot));
+    else
+      targets.push_back(magnify_in_box(r.box, r.scale, x.transpose()).row(0).transpose());
   }
   // Free band: vertices within reach of an ROI's vertices (brute force: #V x #control).
   std::vector<int> region = control;

@@ -70,29 +70,76 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
     }
   const int nr = static_cast<int>(out.rois.size());
   std::vector<int> reduced(nr, 0);
-  // (factor - 1) of ROI k times reduction^reduced[k]; the last round leaves the ROI unmagnified
-  auto reduce = [&](const std::set<int>& which, StageStats& st, const std::string& why) {
+  MagnifyParams work_mp = mp;
+  // group[k]: the least index of the ROIs magnified with k (k itself when alone)
+  std::vector<int> group(nr);
+  for (int k = 0; k < nr; ++k) group[k] = k;
+  for (const auto& ids : mp.together) {  // groups given beforehand
+    int g = nr;
+    for (int k = 0; k < nr; ++k)
+      if (std::count(ids.begin(), ids.end(), out.rois[k].id)) g = std::min(g, k);
+    for (int k = 0; k < nr; ++k)
+      if (std::count(ids.begin(), ids.end(), out.rois[k].id)) group[k] = g;
+  }
+  auto scale_of = [&](int k) -> std::array<double, 3>& { return work.segments[roi_segment[k]].scale; };
+  // (factor - 1) of ROI k times reduction^reduced[k]; the last round leaves the ROI unmagnified.
+  // The members of a group go together and keep the least factor among them.
+  auto reduce = [&](std::set<int> which, StageStats& st, const std::string& why) {
+    for (int k : std::set<int>(which))
+      for (int j = 0; j < nr; ++j)
+        if (group[j] == group[k]) which.insert(j);
     for (int k : which) {
       ++reduced[k];
-      auto& sc = work.segments[roi_segment[k]].scale;
+      auto& sc = scale_of(k);
       for (int a = 0; a < 3; ++a) {
         sc[a] = reduced[k] >= vp.max_reductions ? 1.0 : 1 + (sc[a] - 1) * vp.reduction;
       }
-      st.warn("ROI " + std::to_string(out.rois[k].id) + ": " + why + "; factor reduced to " + scale_text(sc));
     }
+    for (int k : which)
+      for (int j = 0; j < nr; ++j)
+        if (group[j] == group[k] && scale_of(j)[0] < scale_of(k)[0]) scale_of(k) = scale_of(j);
+    for (int k : which)
+      st.warn("ROI " + std::to_string(out.rois[k].id) + ": " + why + "; factor reduced to " + scale_text(scale_of(k)));
+  };
+  auto uniform = [&](int k) {
+    const auto& sc = scale_of(k);
+    return sc[0] != 1 && sc[1] == sc[0] && sc[2] == sc[0];
+  };
+  // ROIs a and b, of two groups, are merged: one similarity at the lesser factor.  @return done
+  auto merge = [&](int a, int b, StageStats& st) {
+    if (group[a] == group[b] || vp.merge_after < 0 || reduced[a] < vp.merge_after || reduced[b] < vp.merge_after ||
+        !uniform(a) || !uniform(b))
+      return false;
+    const int ga = group[a], gb = group[b], g = std::min(ga, gb);
+    const std::array<double, 3> sc = scale_of(a)[0] < scale_of(b)[0] ? scale_of(a) : scale_of(b);
+    for (int j = 0; j < nr; ++j)
+      if (group[j] == ga || group[j] == gb) {
+        group[j] = g;
+        scale_of(j) = sc;
+      }
+    st.warn("ROIs " + std::to_string(out.rois[a].id) + " and " + std::to_string(out.rois[b].id) + " intersect each other after " +
+            std::to_string(std::min(reduced[a], reduced[b])) + " reductions: magnified together at " + scale_text(sc));
+    work_mp.together.clear();
+    for (int k = 0; k < nr; ++k) {
+      std::vector<int> ids;
+      for (int j = 0; j < nr; ++j)
+        if (group[j] == k) ids.push_back(out.rois[j].id);
+      if (ids.size() > 1) work_mp.together.push_back(ids);
+    }
+    return true;
   };
   out.deformed = out.original;
   const CornerMesh corners = tet_corners(out.original);
   std::vector<char> locked(out.original.V.rows(), 0);
   std::fill(locked.begin(), locked.begin() + out.surface_vertices, 1);
   for (int round = 0;; ++round) {
-    if (round > vp.max_reductions * std::max(nr, 1) + 1)
+    if (round > (vp.max_reductions + 1) * std::max(nr, 1) + 1)
       return Status::error("magnify: no factor reduction removed the self-intersections and inverted tets");
     // 1. the surface
     auto t0 = std::chrono::steady_clock::now();
     SurfaceMagnification sm;
     StageStats st_one;
-    s = magnify_surface(work, mp, sm, &st_one);
+    s = magnify_surface(work, work_mp, sm, &st_one);
     if (!s) return s;
     st_surf.seconds += seconds_since(t0);
     if (round == 0) st_surf.figures = st_one.figures;
@@ -110,6 +157,18 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
           for (int j = 0; j < 3; ++j)
             if (sm.vertex_roi[seg.surface.F(f, j)] >= 0) which.insert(sm.vertex_roi[seg.surface.F(f, j)]);
       if (which.empty()) return Status::error("magnify: the deformed surface intersects itself away from every ROI");
+      // two ROIs that still meet after their reductions are merged instead of reduced again
+      bool merged = false;
+      for (const auto& pr : pairs)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const int a = sm.vertex_roi[seg.surface.F(pr[0], i)], b = sm.vertex_roi[seg.surface.F(pr[1], j)];
+            if (a >= 0 && b >= 0 && merge(a, b, st_si)) merged = true;
+          }
+      if (merged) {
+        ++out.merges;
+        continue;
+      }
       ++out.reductions;
       reduce(which, st_si, std::to_string(out.self_intersections) + " self-intersecting face pairs");
       continue;
@@ -160,8 +219,13 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
         r.volume_after += v1[t];
       }
   }
-  for (int k = 0; k < nr; ++k) out.rois[k].scale_used = work.segments[roi_segment[k]].scale;
+  for (int k = 0; k < nr; ++k) {
+    out.rois[k].scale_used = scale_of(k);
+    for (int j = 0; j < nr; ++j)
+      if (j != k && group[j] == group[k]) out.rois[k].together.push_back(out.rois[j].id);
+  }
   st_si.add("reductions", out.reductions);
+  st_si.add("merges", out.merges);
   st_si.add("self_intersections", static_cast<double>(out.self_intersections));
   st_int.add("inverted_tets", static_cast<double>(out.inverted_tets));
   st_int.add("min_volume_ratio", (v1.array() / v0.array()).minCoeff());

@@ -128,6 +128,8 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
   EXPECT_EQ(run("mesh " + model("bear") + " --target-hex 5").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --lattice-shift 0.7").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --retry-below nan").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --merge-after -2").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --merge-after 1.5").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " -o x.stl").code, 2);
   const CliRun c = run("mesh " + test::tmp_path("missing.off"));
   EXPECT_EQ(c.code, 1);

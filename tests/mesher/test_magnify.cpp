@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "hexmag/features.h"
 #include "hexmag/magnify.h"
@@ -51,7 +54,121 @@ std::pair<double, double> mid_radius(const Eigen::MatrixX3d& V0, const Eigen::Ma
   return {r0 / n, r1 / n};
 }
 
+// A block with two square prongs side by side, the boundary of a union of cubes of side u:
+// the base [0, 24) x [0, 6) x [0, 10), prong 1 at x in [4, 10), prong 2 at [11, 17) (a gap of one
+// cube), both z in [2, 8) and y up to 30.  Faces labelled by their centres: 1 and 2 the prongs'
+// (above the base), 0 the rest.  Each prong magnified about its own base grows s times wider
+// about its axis, so the two meet once s > 1 + gap / width = 7/6.
+constexpr double kU = 0.05;
+bool fork_cube(int i, int j, int k) {
+  if (i < 0 || j < 0 || k < 0) return false;
+  if (j < 6) return i < 24 && k < 10;
+  return j < 30 && k >= 2 && k < 8 && ((i >= 4 && i < 10) || (i >= 11 && i < 17));
+}
+
+Segmentation two_prongs(double scale) {
+  TriMesh s;
+  std::map<std::array<int, 3>, int> index;
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<Eigen::Vector3i> tris;
+  auto vertex = [&](std::array<int, 3> p) {
+    auto [it, fresh] = index.emplace(p, static_cast<int>(pts.size()));
+    if (fresh) pts.emplace_back(p[0] * kU, p[1] * kU, p[2] * kU);
+    return it->second;
+  };
+  for (int i = 0; i < 24; ++i)
+    for (int j = 0; j < 30; ++j)
+      for (int k = 0; k < 10; ++k) {
+        if (!fork_cube(i, j, k)) continue;
+        for (int a = 0; a < 3; ++a)
+          for (int side : {0, 1}) {
+            std::array<int, 3> n = {i, j, k};
+            n[a] += side ? 1 : -1;
+            if (fork_cube(n[0], n[1], n[2])) continue;
+            // corners of the face in the order whose normal is +e_a, reversed for -e_a
+            const int b = (a + 1) % 3, c = (a + 2) % 3;
+            std::array<int, 3> p0 = {i, j, k};
+            p0[a] += side;
+            std::array<int, 3> p1 = p0, p2 = p0, p3 = p0;
+            p1[b] += 1;
+            p2[b] += 1;
+            p2[c] += 1;
+            p3[c] += 1;
+            std::array<int, 4> q = {vertex(p0), vertex(p1), vertex(p2), vertex(p3)};
+            if (!side) std::swap(q[1], q[3]);
+            tris.emplace_back(q[0], q[1], q[2]);
+            tris.emplace_back(q[0], q[2], q[3]);
+          }
+      }
+  s.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t v = 0; v < pts.size(); ++v) s.V.row(static_cast<Eigen::Index>(v)) = pts[v].transpose();
+  s.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
+  for (size_t f = 0; f < tris.size(); ++f) s.F.row(static_cast<Eigen::Index>(f)) = tris[f].transpose();
+  const Status sc = check_surface("two prongs", s, SurfaceCheckParams{});
+  EXPECT_TRUE(sc.ok()) << sc.message();
+  Segmentation seg;
+  seg.surface = s;
+  seg.vertex_medial = Eigen::VectorXd::Constant(s.V.rows(), 3 * kU);
+  seg.face_medial = Eigen::VectorXd::Constant(s.F.rows(), 3 * kU);
+  seg.face_segment.resize(s.F.rows());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += s.V.row(s.F(f, k)).transpose() / 3;
+    seg.face_segment[f] = c.y() <= 6 * kU + 1e-9 ? 0 : (c.x() < 10.5 * kU ? 1 : 2);
+  }
+  EXPECT_TRUE(segments_from_labels(seg).ok());
+  EXPECT_EQ(seg.segments.size(), 3u);
+  const std::string f = std::to_string(scale);
+  EXPECT_TRUE(select_rois("none", {"1=" + f, "2=" + f}, SegmentParams{}, seg).ok());
+  return seg;
+}
+
 }  // namespace
+
+TEST(MagnifyVolume, ProngsSideBySideAreMagnifiedTogetherNotCutToNothing) {
+  const Segmentation seg = two_prongs(2);
+  // Apart, the prongs grow into each other until their factors are cut to about 7/6.
+  VolumeParams apart;
+  apart.merge_after = -1;
+  VolumeMagnification va;
+  Status s = magnify_volume(seg, MagnifyParams{}, apart, va);
+  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_EQ(va.rois.size(), 2u);
+  EXPECT_EQ(va.merges, 0);
+  for (const auto& r : va.rois) {
+    EXPECT_TRUE(r.together.empty());
+    EXPECT_LT(r.scale_used[0], 1.25) << "ROI " << r.id;
+  }
+  // Merged after three reductions: one similarity at 1 + (0.75^3) = 1.42 for both.
+  VolumeMagnification vm;
+  s = magnify_volume(seg, MagnifyParams{}, VolumeParams{}, vm);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(vm.merges, 1);
+  EXPECT_EQ(vm.reductions, 3);
+  EXPECT_EQ(vm.inverted_tets, 0);
+  EXPECT_EQ(vm.self_intersections, 0);
+  ASSERT_EQ(vm.rois.size(), 2u);
+  const double f = 1 + std::pow(0.75, 3);
+  for (const auto& r : vm.rois) {
+    EXPECT_EQ(r.scale_used, (std::array<double, 3>{f, f, f})) << "ROI " << r.id;
+    EXPECT_EQ(r.together, std::vector<int>{r.id == 1 ? 2 : 1});
+  }
+  // Every vertex of the two prongs moved by that one similarity: the differences between any
+  // two scale by f exactly, so the gap between them opens to f cubes instead of closing.
+  std::vector<int> prong;
+  for (Eigen::Index t = 0; t < seg.surface.F.rows(); ++t)
+    if (seg.face_segment[t] > 0)
+      for (int k = 0; k < 3; ++k) prong.push_back(seg.surface.F(t, k));
+  ASSERT_GT(prong.size(), 100u);
+  const Eigen::MatrixX3d& V0 = seg.surface.V;
+  const Eigen::MatrixX3d V1 = vm.deformed.V.topRows(vm.surface_vertices);
+  const int ref = prong[0];
+  double worst = 0;
+  for (int v : prong)
+    worst = std::max(worst, ((V1.row(v) - V1.row(ref)) - f * (V0.row(v) - V0.row(ref))).norm());
+  EXPECT_LT(worst, 1e-9 * f);
+  EXPECT_GT(tet_volumes(vm.deformed).minCoeff(), 0);
+}
 
 TEST(MagnifySurface, CylinderTwiceAsLongAndWideSphereStill) {
   const double L = kL, z0 = kZ0;

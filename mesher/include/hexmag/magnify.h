@@ -26,6 +26,11 @@ struct MagnifyParams {
   /// with 0.5 (knot loses its core at 9,500 and 11,000, anchor is valid at 10,000 only); knot's
   /// average is 0.844-0.851 against 0.827-0.844 (bench/README.md, session 19).
   double band = 1.0;
+  /// ROIs magnified together: each group (segment ids) moves by one similarity, its members'
+  /// common factor about the mean of their box centres (weighted by control vertices), so two
+  /// side by side cannot grow into each other (magnify_volume forms the groups).  Its members
+  /// must have one uniform factor.
+  std::vector<std::vector<int>> together;
   int arap_iterations = 10;
   double arap_tolerance = 1e-4;  ///< relative energy change that stops the ARAP iterations
 };
@@ -34,6 +39,8 @@ struct RoiMagnification {
   int id = -1;
   RoiBox box;
   std::array<double, 3> scale = {1, 1, 1};
+  int group = -1;                  ///< index in MagnifyParams::together, or -1: its own box
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  ///< with a group: the centre of its similarity
   long long control_vertices = 0, band_vertices = 0;
 };
 
@@ -44,7 +51,8 @@ struct SurfaceMagnification {
 };
 
 /// Magnify every ROI of the segmentation by its scale factors.
-/// @return error if an ROI has no box (no neighbour) or the deformation fails
+/// @return error if an ROI has no box (no neighbour), a group's members differ in factor or are
+///         not uniform, or the deformation fails
 Status magnify_surface(const Segmentation& seg, const MagnifyParams& params, SurfaceMagnification& out,
                        StageStats* stats = nullptr);
 
@@ -54,6 +62,11 @@ struct VolumeParams {
   /// ROIs involved have (factor - 1) multiplied by this, and the deformation is redone.
   double reduction = 0.75;
   int max_reductions = 12;   ///< after these the ROIs involved are not magnified at all
+  /// Two ROIs whose surfaces still intersect each other after this many reductions of both are
+  /// side by side (elephant's tusk beside its trunk: cut from 2 to 1.13 and 1.18, the tusk then
+  /// too thin for a single hex): they are magnified together instead (MagnifyParams::together),
+  /// at the smaller of their two factors, and reduced together after that.  -1: never.
+  int merge_after = 3;
   /// Untangling of what the harmonic extension inverts.  theta = 0.5: on the 2x cylinder the
   /// default 1/128 left 3 of 13 tets inverted after 6 eps updates, 0.5 untangled all in 4.
   /// Up to 10 eps updates without progress: with 4, the sphere with cylinder at factor 2 kept
@@ -70,6 +83,7 @@ struct VolumeParams {
 struct RoiVolume {
   int id = -1;
   std::array<double, 3> scale_asked = {1, 1, 1}, scale_used = {1, 1, 1};
+  std::vector<int> together;  ///< the other ROIs (ids) magnified with it by one similarity
   /// Volume of the tets whose original centroid lies in the ROI's box, before and after: for an
   /// ROI that fills its box the ratio is the product of the factors.
   double volume_before = 0, volume_after = 0;
@@ -86,6 +100,7 @@ struct VolumeMagnification {
   long long repaired_tets = 0;       ///< tets the interior update inverted (or flattened) and untangling fixed
   long long inverted_tets = 0;       ///< tets of volume <= 0 left in the result
   int reductions = 0;                ///< rounds of factor reduction that were needed
+  int merges = 0;                    ///< rounds that merged ROIs into groups (VolumeParams::merge_after)
 };
 
 /// The paper's magnification stage (section 3.2): tetrahedralize the working surface, magnify
