@@ -80,12 +80,14 @@ Status read_and_segment(const std::string& input, const Args& args, const Segmen
 }
 
 std::string format_roi_table(const VolumeMagnification& vm) {
-  std::string out = "  ROI  factor asked    factor used     volume before  volume after  ratio\n";
+  std::string out = "  ROI  factor asked    factor used     volume before  volume after  ratio  magnified with\n";
   for (const auto& r : vm.rois) {
+    std::string with;
+    for (int id : r.together) with += (with.empty() ? "" : ",") + std::to_string(id);
     char buf[256];
-    std::snprintf(buf, sizeof buf, "  %3d  %-14s  %-14s  %-13.5g  %-12.5g  %.3g\n", r.id, scale_text(r.scale_asked).c_str(),
+    std::snprintf(buf, sizeof buf, "  %3d  %-14s  %-14s  %-13.5g  %-12.5g  %-5.3g  %s\n", r.id, scale_text(r.scale_asked).c_str(),
                   scale_text(r.scale_used).c_str(), r.volume_before, r.volume_after,
-                  r.volume_before > 0 ? r.volume_after / r.volume_before : 0.0);
+                  r.volume_before > 0 ? r.volume_after / r.volume_before : 0.0, with.empty() ? "-" : with.c_str());
     out += buf;
   }
   return out;

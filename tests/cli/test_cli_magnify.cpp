@@ -2,6 +2,10 @@
 // repeat exactly, bad input and bad options fail cleanly.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+#include <vector>
+
 #include <fstream>
 #include <sstream>
 
@@ -48,6 +52,33 @@ TEST(CliMagnify, PublicModelsGiveAValidMapAndReportTheFactors) {
     EXPECT_EQ(cells(d), cells(o)) << name;
     EXPECT_NE(d.substr(0, d.find("CELLS")), o.substr(0, o.find("CELLS"))) << name << ": the points moved";
   }
+}
+
+// The elephant's tusk (segment 10) lies against its trunk (segment 1): magnified apart, they
+// grow into each other and both are cut to about 1.15; after three reductions they are merged,
+// one similarity for both at 1 + 0.75^3, and the report names the partner of each.
+TEST(CliMagnify, TheElephantsTuskAndTrunkAreMagnifiedTogether) {
+  auto factors = [](const std::string& extra, const std::string& tag) {
+    const std::string json = test::tmp_path("elephant_" + tag + ".json");
+    const CliRun c = run("magnify " + model("elephant") + " -o " + test::tmp_path("elephant_" + tag + ".vtk") + " --json " + json + extra);
+    EXPECT_EQ(c.code, 0) << c.err;
+    std::map<int, std::pair<double, std::vector<int>>> out;
+    const nlohmann::json j = read_json(json);
+    for (const auto& r : j["rois"])
+      out[r["id"].get<int>()] = {r["scale_used"][0].get<double>(), r["together"].get<std::vector<int>>()};
+    return out;
+  };
+  auto merged = factors("", "merged");
+  ASSERT_TRUE(merged.count(1) && merged.count(10));
+  EXPECT_EQ(merged[1].second, std::vector<int>{10});
+  EXPECT_EQ(merged[10].second, std::vector<int>{1});
+  EXPECT_NEAR(merged[1].first, 1 + std::pow(0.75, 3), 1e-12);
+  EXPECT_EQ(merged[10].first, merged[1].first);
+  auto apart = factors(" --merge-after -1", "apart");
+  ASSERT_TRUE(apart.count(1) && apart.count(10));
+  EXPECT_TRUE(apart[1].second.empty() && apart[10].second.empty());
+  EXPECT_LT(apart[1].first, 1.2);
+  EXPECT_LT(apart[10].first, 1.2);
 }
 
 TEST(CliMagnify, SameInputSameMeshWhateverTheOtherOptions) {
