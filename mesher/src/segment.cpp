@@ -144,6 +144,16 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     cp.self_intersections = false;
     s = check_surface("remeshed surface", out.surface, cp);
     if (!s) return Status::error("segmentation: remeshing broke the surface: " + s.message());
+    const long long crossing = cgal::self_intersecting_pairs(out.surface, 1000);
+    if (crossing > 0) {
+      const std::string what = "remeshing to " + std::to_string(p.target_faces) + " faces made the surface intersect itself (" +
+                               std::to_string(crossing) + " face pairs, where parts lie closer than an edge)";
+      if (surf.F.rows() > p.keep_input_faces)
+        return Status::error("segmentation: " + what + "; the input's " + std::to_string(surf.F.rows()) +
+                             " faces are too many to keep: try another --faces, or --faces 0");
+      if (stats) stats->warn(what + ": the input's " + std::to_string(surf.F.rows()) + " faces are the working surface");
+      out.surface = surf;
+    }
   } else {
     out.surface = surf;
   }

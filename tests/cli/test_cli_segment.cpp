@@ -1,6 +1,7 @@
 // hexmag segment on the public models of libcgal-demo (checks that can fail, no pictures).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -134,6 +135,32 @@ TEST(CliSegment, TwoRunsIdentical) {
   const auto ja = read_json(a), jb = read_json(b);
   EXPECT_EQ(ja["face_segment"], jb["face_segment"]);
   EXPECT_EQ(ja["segments"], jb["segments"]);
+}
+
+// Isotropic remeshing to 8,000 faces makes CGAL's dino intersect itself (11 face pairs, where two
+// parts lie closer than an edge).  Its 7,828 input faces are then the working surface, said in a
+// warning, and that surface is free of self-intersections.  Armadillo's 52,000 are too many to
+// keep: a one-line error that names the file, the cause and what to try.
+TEST(CliSegment, RemeshingThatCrossesItselfFallsBackToTheInput) {
+  const Result r = segment("dino");
+  ASSERT_FALSE(r.j.is_null());
+  EXPECT_EQ(r.j["faces"].get<long long>(), 7828);
+  EXPECT_EQ(r.surface.F.rows(), 7828);
+  std::string warnings;
+  for (const auto& st : r.j["stages"])
+    if (st.contains("warnings"))
+      for (const auto& w : st["warnings"]) warnings += w.get<std::string>() + "\n";
+  EXPECT_NE(warnings.find("intersect itself"), std::string::npos) << warnings;
+  EXPECT_NE(warnings.find("the input's 7828 faces are the working surface"), std::string::npos) << warnings;
+  TriMesh working = r.surface;
+  const Status sc = check_surface("dino working surface", working, SurfaceCheckParams{});
+  EXPECT_TRUE(sc.ok()) << sc.message();
+  const CliRun c = run("segment " + model("armadillo"));
+  EXPECT_EQ(c.code, 1);
+  EXPECT_NE(c.err.find("armadillo.off"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("intersect itself"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("--faces 0"), std::string::npos) << c.err;
+  EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 2) << "a progress line and the error: " << c.err;
 }
 
 TEST(CliSegment, BadInput) {

@@ -16,6 +16,12 @@ namespace hexmag {
 
 struct SegmentParams {
   int target_faces = 8000;         ///< working resolution after isotropic remeshing (0: keep input)
+  /// Remeshing can make a surface intersect itself where two parts lie closer than an edge
+  /// (CGAL's dino.off at 6,000, 8,000 and 12,000 faces: 11-20 face pairs; hand.off, refined from
+  /// 2,390; armadillo.off, coarsened from 52,000).  Then the input itself is the working
+  /// surface when it has at most this many faces (dino: 0.476 / 0.872 at 10,000 hexes), and the
+  /// segmentation fails with the reason otherwise.
+  int keep_input_faces = 20000;
   double feature_angle_deg = 60;   ///< dihedral angle above which an edge is kept sharp
   int remesh_iterations = 3;
   /// CGAL's medially-centred flow (Voronoi poles): better centred skeletons, so better medial
