@@ -17,7 +17,28 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   if (p.extractor == "polycube") mp.band = p.polycube_band;
   Status s = magnify_volume(seg, mp, p.volume, out.vm, stages);
   if (!s) return s;
-  return run_pipeline_on(seg.surface, p, out, stages, progress);
+  const bool own_band = p.extractor == "polycube" && p.polycube_falls_back && mp.band != p.surface.band && !out.vm.rois.empty();
+  if (!own_band) return run_pipeline_on(seg.surface, p, out, stages, progress);
+  PipelineParams pc = p;
+  pc.polycube_falls_back = false;
+  s = run_pipeline_on(seg.surface, pc, out, stages, progress);
+  if (s || out.polycube_failure.empty()) return s;
+  // the polycube failed: the grid on the grid's own magnification
+  const std::string failure = out.polycube_failure;
+  if (progress) progress("magnifying again with the grid's band");
+  std::vector<StageStats> local;
+  std::vector<StageStats>& st = stages ? *stages : local;
+  if (st.empty()) st.push_back(StageStats("extract polycube"));
+  char band[32];
+  std::snprintf(band, sizeof band, "%g", p.surface.band);
+  st.back().warn("the polycube extractor failed (" + failure + "): the grid extractor runs instead, on the magnification with band " + band);
+  out = PipelineResult{};
+  if (!(s = magnify_volume(seg, p.surface, p.volume, out.vm, stages))) return s;
+  PipelineParams pg = p;
+  pg.extractor = "grid";
+  s = run_pipeline_on(seg.surface, pg, out, stages, progress);
+  out.polycube_failure = failure;
+  return s;
 }
 
 Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, PipelineResult& out,
@@ -124,6 +145,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
       return {};
     }
     if (!s) return s;
+    if (!p.polycube_falls_back) return Status::error("pipeline: the polycube extractor failed: " + out.polycube_failure);
     st.back().warn("the polycube extractor failed (" + out.polycube_failure + "): the grid extractor runs instead");
   }
   out.extractor = "grid";

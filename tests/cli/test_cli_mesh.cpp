@@ -241,6 +241,14 @@ TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
       << j["polycube_failure"].get<std::string>();
   EXPECT_TRUE(j["success"].get<bool>());
   EXPECT_NE(c.out.find("the grid extractor runs instead"), std::string::npos) << c.out;
+  // The grid runs on its own magnification (band 1, not the polycube's 0.5), so the mesh is the
+  // one `--extractor grid` gives.
+  const std::string grid = test::tmp_path("bear_pc_grid.vtu");
+  ASSERT_EQ(run("mesh " + model("bear") + " --target-hex 3000 -o " + grid).code, 0);
+  const nlohmann::json g = read_json(test::tmp_path("bear_pc_grid.report.json"));
+  for (const char* k : {"hex_count", "min_scaled_jacobian", "avg_scaled_jacobian"})
+    EXPECT_EQ(j["quality"][k], g["quality"][k]) << k;
+  EXPECT_EQ(test::read_file(out), test::read_file(grid));
 }
 
 TEST(CliMeshSlow, Bunny00ThroughThePolycubeWithoutMagnification) {

@@ -44,6 +44,12 @@ struct PipelineParams {
   /// `bench/table1`, band 1.0 against 0.5, the magnified bear 0.117 against 0.326, the
   /// magnified sphere with cylinder 0.252 against 0.601 (bench/README.md, session 19).
   double polycube_band = 0.5;
+  /// When the polycube fails, the grid runs instead.  run_pipeline turns this off for the
+  /// polycube and, on a failure, magnifies again with surface.band before the grid, so the grid
+  /// gives the mesh `--extractor grid` gives (the magnified elephant's grid on the polycube's
+  /// band had no tusk: its first two lattices kept 117 and 88 hexes inverted, the third, with
+  /// the thicker padding, has no core there).  Off, run_pipeline_on returns the failure.
+  bool polycube_falls_back = true;
   /// A second polycube when the first, made without alignment (polycube.align.rounds 0), gives
   /// a valid mesh whose least scaled Jacobian is under polycube_retry_below: the volume is first
   /// turned towards the axes for polycube_retry_align rounds (align_to_axes), and the mesh with
