@@ -32,11 +32,13 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   char band[32];
   std::snprintf(band, sizeof band, "%g", p.surface.band);
   st.back().warn("the polycube extractor failed (" + failure + "): the grid extractor runs instead, on the magnification with band " + band);
+  PolycubeExtraction failed = std::move(out.polycube);  // its labelling stays in the result
   out = PipelineResult{};
   if (!(s = magnify_volume(seg, p.surface, p.volume, out.vm, stages))) return s;
   PipelineParams pg = p;
   pg.extractor = "grid";
   s = run_pipeline_on(seg.surface, pg, out, stages, progress);
+  out.polycube = std::move(failed);
   out.polycube_failure = failure;
   return s;
 }
