@@ -65,7 +65,11 @@ struct VolumeParams {
   /// Two ROIs whose surfaces still intersect each other after this many reductions of both are
   /// side by side (elephant's tusk beside its trunk: cut from 2 to 1.13 and 1.18, the tusk then
   /// too thin for a single hex): they are magnified together instead (MagnifyParams::together),
-  /// at the smaller of their two factors, and reduced together after that.  -1: never.
+  /// at the smaller of their two factors, and reduced together after that.  Only ROIs with one
+  /// uniform factor merge; one with factors per axis is reduced as before.  -1: never.
+  /// `hexmag mesh` at five sizes (9,000-11,000): with 3, elephant, anchor and knot all valid,
+  /// least 0.364, the elephant's tusk box 1.64 of its factor cubed at 10,000; with 2, elephant
+  /// 0.163 at 10,500 and the knot's averages 0.829-0.838; with 4, elephant 0.166 at 10,000.
   int merge_after = 3;
   /// Untangling of what the harmonic extension inverts.  theta = 0.5: on the 2x cylinder the
   /// default 1/128 left 3 of 13 tets inverted after 6 eps updates, 0.5 untangled all in 4.
