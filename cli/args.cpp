@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 namespace hexmag::cli {
@@ -72,6 +73,16 @@ bool Args::parse(int argc, char** argv, int first) {
 const std::string& Args::pos(const std::string& name) const { return pos_values_.at(name); }
 
 bool Args::has(const std::string& name) const { return values_.count(name) > 0; }
+
+void check_output_path(const std::string& path) {
+  if (path.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p(path);
+  if (fs::is_directory(p, ec)) throw UsageError(path + ": is a directory, not a file to write");
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) throw UsageError(path + ": cannot be written: no directory " + dir.string());
+}
 
 std::string Args::str(const std::string& name) const {
   auto it = values_.find(name);

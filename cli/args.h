@@ -13,6 +13,12 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Throw a UsageError when `path` cannot be a file written later: its directory is missing (or
+/// is not a directory), or it names a directory.  An empty path passes.  The commands check their
+/// outputs before any work: `hexmag mesh -o missing/bear.vtu` found it only when it wrote, after
+/// the whole pipeline.
+void check_output_path(const std::string& path);
+
 class Args {
  public:
   /// @param usage  "hexmag quality MESH [options]" line; summary: one paragraph for --help

@@ -55,6 +55,7 @@ int cmd_compare(int argc, char** argv) {
       .option("reference-hex", "N", "hexes of the reference (default: 4 x the adaptive count)")
       .option("json", "FILE", "write uniform, adaptive and reference results as JSON");
   if (!args.parse(argc, argv, 2)) return 0;
+  check_output_path(args.str("json"));
   const std::string case_path = args.pos("CASE"), dir = args.str("output");
   auto fail = [&](const Status& s) {
     std::cerr << "hexmag compare: " << s.message() << "\n";

@@ -20,6 +20,7 @@ int cmd_info(int argc, char** argv) {
       .option("output", "FILE", "write the checked (outward) surface as .off or .ply")
       .flag("no-self-intersection", "skip the self-intersection test");
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "json"}) check_output_path(args.str(o));
   const std::string input = args.pos("INPUT");
 
   std::vector<StageStats> stages;

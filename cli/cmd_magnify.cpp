@@ -37,6 +37,7 @@ int cmd_magnify(int argc, char** argv) {
       .option("json", "FILE", "report: tets, inverted_tets, self_intersections, rois, stages");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "original", "surface", "json"}) check_output_path(args.str(o));
   const MagnifyOptions opts = read_magnify_options(args);
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string original = args.has("original") ? args.str("original") : sibling(output, "original");

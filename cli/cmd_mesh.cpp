@@ -95,6 +95,7 @@ int cmd_mesh(int argc, char** argv) {
       .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "report", "polycube"}) check_output_path(args.str(o));
   const MagnifyOptions opts = read_magnify_options(args);
   OptimizeParams op;
   op.slide_rounds = static_cast<int>(args.integer("slide-rounds", 0, 100));

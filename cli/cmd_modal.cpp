@@ -26,6 +26,7 @@ int cmd_modal(int argc, char** argv) {
       .option("output", "FILE", "write the mode shapes as point data (.vtu or .vtk)")
       .option("json", "FILE", "write eigenvalues and frequencies as JSON");
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "json"}) check_output_path(args.str(o));
   const fem::Material mat = material_from(args);
   fem::AssemblyParams ap;
   ap.quadrature = static_cast<int>(args.integer("quad", 1, 64));

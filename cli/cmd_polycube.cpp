@@ -32,6 +32,7 @@ int cmd_polycube(int argc, char** argv) {
       .option("compactness", "F", "cost of chart boundaries against normal misfit", "1")
       .option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000");
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "polycube"}) check_output_path(args.str(o));
   const std::string input = args.pos("INPUT");
   auto fail = [&](const Status& s) {
     std::cerr << "hexmag polycube: " << s.message() << "\n";

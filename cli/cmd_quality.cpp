@@ -24,6 +24,7 @@ int cmd_quality(int argc, char** argv) {
       .option("output", "FILE", "write the mesh with per-cell scaled Jacobian, and with --surface each hex's distance from it (surface_distance, per mille of its diagonal) (.vtu or .vtk)")
       .option("bins", "N", "bins of the scaled-Jacobian histogram", "10");
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "json"}) check_output_path(args.str(o));
   QualityParams params;
   params.histogram_bins = static_cast<int>(args.integer("bins", 1, 1000));
 

@@ -25,6 +25,7 @@ int cmd_segment(int argc, char** argv) {
       .flag("sdf", "also measure each segment by the ray-cast shape diameter (independent check)");
   declare_segment_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "json"}) check_output_path(args.str(o));
   SegmentParams p = read_segment_options(args);
   p.ray_cast_sdf = args.has("sdf");
   const std::string input = args.pos("INPUT");

@@ -19,6 +19,7 @@ int cmd_shape(int argc, char** argv) {
       .option("output", "FILE", "surface (.off .ply .obj .stl)", "shape.off")
       .option("set", "KEY=VALUE", "a shape parameter (repeatable)");
   if (!args.parse(argc, argv, 2)) return 0;
+  check_output_path(args.str("output"));
   std::map<std::string, double> params;
   for (const auto& kv : args.all("set")) {
     const auto eq = kv.find('=');

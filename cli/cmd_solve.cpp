@@ -23,6 +23,7 @@ int cmd_solve(int argc, char** argv) {
       .option("output", "FILE", "write displacement and stress (.vtu or .vtk)")
       .option("json", "FILE", "write the results as JSON");
   if (!args.parse(argc, argv, 2)) return 0;
+  for (const char* o : {"output", "json"}) check_output_path(args.str(o));
   if (!args.has("case")) throw UsageError("--case FILE is required (see --help)");
   const std::string path = args.pos("MESH"), case_path = args.str("case");
   auto fail = [&](const Status& s) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "cli/cli_util.h"
 #include "hexmag/io.h"
@@ -134,6 +135,23 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
   const CliRun c = run("mesh " + test::tmp_path("missing.off"));
   EXPECT_EQ(c.code, 1);
   EXPECT_NE(c.err.find("missing.off"), std::string::npos);
+}
+
+TEST(CliMesh, OutputsThatCannotBeWrittenAreRefusedBeforeAnyWork) {
+  // Before, `-o nodir/bear.vtu` ran the whole pipeline (10 s on the bear) and then failed to
+  // write.  Now each command checks its outputs first: no "segmenting" progress line is printed.
+  const std::string nodir = test::tmp_path("no_such_dir") + "/bear.vtu", dir = test::tmp_path("a_dir.vtu");
+  std::filesystem::create_directories(dir);
+  for (const std::string& opts : {"-o " + nodir, "--report " + test::tmp_path("no_such_dir") + "/r.json", "-o " + dir}) {
+    const CliRun c = run("mesh " + model("bear") + " " + opts);
+    EXPECT_EQ(c.code, 2) << opts;
+    EXPECT_EQ(c.err.find("segmenting"), std::string::npos) << opts << ": " << c.err;
+    EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+  }
+  EXPECT_NE(run("mesh " + model("bear") + " -o " + nodir).err.find("no_such_dir"), std::string::npos);
+  EXPECT_NE(run("mesh " + model("bear") + " -o " + dir).err.find("is a directory"), std::string::npos);
+  EXPECT_EQ(run("segment " + model("bear") + " --json " + test::tmp_path("no_such_dir") + "/s.json").code, 2);
+  EXPECT_EQ(run("magnify " + model("bear") + " --surface " + test::tmp_path("no_such_dir") + "/s.ply").code, 2);
 }
 
 TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
