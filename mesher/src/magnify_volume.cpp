@@ -82,12 +82,17 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
       if (std::count(ids.begin(), ids.end(), out.rois[k].id)) group[k] = g;
   }
   auto scale_of = [&](int k) -> std::array<double, 3>& { return work.segments[roi_segment[k]].scale; };
+  auto members = [&](int k) {  // the ROIs of k's group, k among them
+    std::vector<int> m;
+    for (int j = 0; j < nr; ++j)
+      if (group[j] == group[k]) m.push_back(j);
+    return m;
+  };
   // (factor - 1) of ROI k times reduction^reduced[k]; the last round leaves the ROI unmagnified.
   // The members of a group go together and keep the least factor among them.
   auto reduce = [&](std::set<int> which, StageStats& st, const std::string& why) {
     for (int k : std::set<int>(which))
-      for (int j = 0; j < nr; ++j)
-        if (group[j] == group[k]) which.insert(j);
+      for (int j : members(k)) which.insert(j);
     for (int k : which) {
       ++reduced[k];
       auto& sc = scale_of(k);
@@ -96,19 +101,19 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
       }
     }
     for (int k : which)
-      for (int j = 0; j < nr; ++j)
-        if (group[j] == group[k] && scale_of(j)[0] < scale_of(k)[0]) scale_of(k) = scale_of(j);
+      for (int j : members(k))
+        if (scale_of(j)[0] < scale_of(k)[0]) scale_of(k) = scale_of(j);
     for (int k : which)
       st.warn("ROI " + std::to_string(out.rois[k].id) + ": " + why + "; factor reduced to " + scale_text(scale_of(k)));
   };
-  auto uniform = [&](int k) {
+  auto uniformly_magnified = [&](int k) {  // by one factor other than 1
     const auto& sc = scale_of(k);
     return sc[0] != 1 && sc[1] == sc[0] && sc[2] == sc[0];
   };
   // ROIs a and b, of two groups, are merged: one similarity at the lesser factor.  @return done
   auto merge = [&](int a, int b, StageStats& st) {
     if (group[a] == group[b] || vp.merge_after < 0 || reduced[a] < vp.merge_after || reduced[b] < vp.merge_after ||
-        !uniform(a) || !uniform(b))
+        !uniformly_magnified(a) || !uniformly_magnified(b))
       return false;
     const int ga = group[a], gb = group[b], g = std::min(ga, gb);
     const std::array<double, 3> sc = scale_of(a)[0] < scale_of(b)[0] ? scale_of(a) : scale_of(b);
@@ -121,9 +126,9 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
             std::to_string(std::min(reduced[a], reduced[b])) + " reductions: magnified together at " + scale_text(sc));
     work_mp.together.clear();
     for (int k = 0; k < nr; ++k) {
+      if (group[k] != k) continue;  // each group once, by its least index
       std::vector<int> ids;
-      for (int j = 0; j < nr; ++j)
-        if (group[j] == k) ids.push_back(out.rois[j].id);
+      for (int j : members(k)) ids.push_back(out.rois[j].id);
       if (ids.size() > 1) work_mp.together.push_back(ids);
     }
     return true;
@@ -221,8 +226,8 @@ Status magnify_volume(const Segmentation& seg, const MagnifyParams& mp, const Vo
   }
   for (int k = 0; k < nr; ++k) {
     out.rois[k].scale_used = scale_of(k);
-    for (int j = 0; j < nr; ++j)
-      if (j != k && group[j] == group[k]) out.rois[k].together.push_back(out.rois[j].id);
+    for (int j : members(k))
+      if (j != k) out.rois[k].together.push_back(out.rois[j].id);
   }
   st_si.add("reductions", out.reductions);
   st_si.add("merges", out.merges);
