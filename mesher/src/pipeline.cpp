@@ -34,7 +34,10 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   st.back().warn("the polycube extractor failed (" + failure + "): the grid extractor runs instead, on the magnification with band " + band);
   PolycubeExtraction failed = std::move(out.polycube);  // its labelling stays in the result
   out = PipelineResult{};
-  if (!(s = magnify_volume(seg, p.surface, p.volume, out.vm, stages))) return s;
+  // its stages are named apart from the polycube's magnification, which ran too
+  const size_t first = st.size();
+  if (!(s = magnify_volume(seg, p.surface, p.volume, out.vm, &st))) return s;
+  for (size_t i = first; i < st.size(); ++i) st[i].name += std::string(" (band ") + band + ")";
   PipelineParams pg = p;
   pg.extractor = "grid";
   s = run_pipeline_on(seg.surface, pg, out, stages, progress);

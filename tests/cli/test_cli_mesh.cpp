@@ -267,6 +267,11 @@ TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
   for (const char* k : {"hex_count", "min_scaled_jacobian", "avg_scaled_jacobian"})
     EXPECT_EQ(j["quality"][k], g["quality"][k]) << k;
   EXPECT_EQ(test::read_file(out), test::read_file(grid));
+  // Both magnifications are in the stage table, the grid's named by its band.
+  std::vector<std::string> names;
+  for (const auto& st : j["stages"]) names.push_back(st["name"].get<std::string>());
+  for (const char* n : {"tetrahedralize", "interior", "tetrahedralize (band 1)", "interior (band 1)"})
+    EXPECT_EQ(std::count(names.begin(), names.end(), n), 1) << n;
 }
 
 TEST(CliMeshSlow, Bunny00ThroughThePolycubeWithoutMagnification) {
