@@ -90,7 +90,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("worst-below", "F", "with --worst-sweeps: the hexes whose vertices the first phase moves", "0.5")
       .option("mean-sweeps", "N", "with --worst-sweeps: sweeps of its second phase, raising the mean scaled Jacobian round the hexes under --mean-below (0: none)", "10")
       .option("mean-below", "F", "with --worst-sweeps: the hexes whose vertices the second phase moves", "0.9")
-      .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; 3 lowers the Hausdorff distance of bunny00 and fandisk but the bunny's min scaled Jacobian with it, and elephant then keeps inverted hexes (see bench/README.md) (0: off)", "0")
+      .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; with 3 the elephant's tail is meshed (valid, 0.342 / 0.861), fandisk's Hausdorff distance falls a little (14.5 to 13.8 per mille), but bunny00's rises to 44 and its least scaled Jacobian falls to 0.315 (see bench/README.md, session 24) (0: off)", "0")
       .option("fit-weight", "W", "pull of the grid mesh's surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md; the polycube's mesh always has 2)", "0")
       .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
   declare_magnify_options(args);
