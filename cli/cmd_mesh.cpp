@@ -4,6 +4,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "hexmag/adapt/distance.h"
 #include "hexmag/extract_grid.h"
 #include "hexmag/io.h"
 #include "hexmag/magnify.h"
@@ -92,6 +93,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("mean-below", "F", "with --worst-sweeps: the hexes whose vertices the second phase moves", "0.9")
       .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; with 3 the elephant's tail is meshed (valid, 0.342 / 0.861), fandisk's Hausdorff distance falls a little (14.5 to 13.8 per mille), but bunny00's rises to 44 and its least scaled Jacobian falls to 0.315 (see bench/README.md, session 24) (0: off)", "0")
       .option("fit-weight", "W", "pull of the grid mesh's surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md; the polycube's mesh always has 2)", "0")
+      .option("refine-distance", "E", "remesh where the hex boundary is more than E per mille of the diagonal from the input, or the input from it: the magnified volume magnified again there by sqrt(distance / E), and the new mesh kept when its distance is smaller and its scaled Jacobian within issue 5's bounds (0: off, and off with --roi none unless given; at 10,000 hexes the bear's 12.1 per mille becomes 6.2, bunny00's 18.7 11.6; fandisk, anchor, knot and elephant keep their first mesh: see bench/README.md)", "3")
+      .option("refine-rounds", "N", "with --refine-distance: remeshings at most", "1")
+      .option("refine-max", "F", "with --refine-distance: largest factor of a remeshing", "1.8")
       .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
@@ -126,6 +130,12 @@ int cmd_mesh(int argc, char** argv) {
   const double polycube_retry_below = args.number("polycube-retry-below", -1.0, 1.0);
   for (const char* o : {"polycube-retry-align", "polycube-retry-below"})
     if (args.has(o) && extractor != "polycube") throw UsageError(std::string("--") + o + " needs --extractor polycube");
+  adapt::DistanceRefineParams rp;
+  rp.target_permille = args.number("refine-distance", 0.0, 1000.0);
+  // --roi none is the uniform mesh, for comparison: no remeshing unless asked for
+  if (args.str("roi") == "none" && !args.has("refine-distance")) rp.target_permille = 0;
+  rp.rounds = static_cast<int>(args.integer("refine-rounds", 0, 20));
+  rp.sizing.max_scale = args.number("refine-max", 1.0, 4.0);
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);
@@ -193,6 +203,8 @@ int cmd_mesh(int argc, char** argv) {
   if (args.has("band")) pp.polycube_band = opts.surface.band;
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
+  adapt::DistanceRefineReport refined;
+  if (!(s = adapt::refine_by_distance(seg, surf, pp, rp, res, refined, &stages, progress))) return fail(s);
   const VolumeMagnification& vm = res.vm;
   const GridHexMesh& gm = res.grid;
   const HexMesh& mesh = res.mesh;
@@ -281,6 +293,8 @@ int cmd_mesh(int argc, char** argv) {
                    {"hex_count_asked", gp.target_hexes},
                    {"core_offset", res.core_offset},
                    {"lattice_shift", res.grid_shift},
+                   {"distance_refinement", {{"target_permille", rp.target_permille}, {"rounds", refined.rounds}, {"kept", refined.kept},
+                                            {"hausdorff_before", refined.before}, {"hausdorff_after", refined.after}}},
                    {"success", opt.ok() && q.inverted_count == 0},
                    {"stages", to_json(stages)}};
   if (!(s = write_json(report_path, j))) return fail(s);

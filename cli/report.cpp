@@ -1,5 +1,6 @@
 #include "report.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -80,12 +81,15 @@ Status write_json(const std::string& path, const nlohmann::json& j) {
 }
 
 std::string format_stage_table(const std::vector<StageStats>& stages) {
-  std::string out = "  stage            seconds  figures\n";
+  // the name column as wide as the longest name ("optimize magnified (refined 1)")
+  size_t width = 16;
+  for (const auto& s : stages) width = std::max(width, s.name.size());
+  std::string out = "  " + std::string("stage") + std::string(width - 5, ' ') + "  seconds  figures\n";
   for (const auto& s : stages) {
     // The name and the time in a fixed buffer; the figures, which may run long (the polycube's
     // over 500 characters), are appended as they come.
-    char head[96];
-    std::snprintf(head, sizeof head, "  %-16s %7.3f ", s.name.c_str(), s.seconds);
+    char head[160];
+    std::snprintf(head, sizeof head, "  %-*s %8.3f ", static_cast<int>(std::min<size_t>(width, 120)), s.name.c_str(), s.seconds);
     out += head;
     bool first = true;
     for (const auto& [k, v] : s.figures) {

@@ -61,6 +61,23 @@ Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta,
   return field(best_ref);
 }
 
+void grade_tet_field(const TetMesh& tets, double gradation, Eigen::VectorXd& s,
+                     const std::vector<std::vector<int>>* neighbors) {
+  std::vector<std::vector<int>> own;
+  if (!neighbors) own = tet_neighbors(tets);
+  const std::vector<std::vector<int>>& nbr = neighbors ? *neighbors : own;
+  // raise every factor to at least its neighbours' / gradation, to a fixed point
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Eigen::Index t = 0; t < s.size(); ++t)
+      for (const int u : nbr[t])
+        if (s[u] / gradation > s[t] * (1 + 1e-12)) {
+          s[t] = s[u] / gradation;
+          changed = true;
+        }
+  }
+}
+
 TetMesh hex_to_tets(const HexMesh& mesh) {
   // the 6 tets around the diagonal 0-6 of the VTK hex
   static constexpr int kSplit[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6}, {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
@@ -95,16 +112,7 @@ Eigen::VectorXd tet_scale_field(const TetMesh& tets, const HexMesh& mesh, const 
     }
     s = next;
   }
-  // gradation: raise every factor to at least its neighbours' / gradation, to a fixed point
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (Eigen::Index t = 0; t < nt; ++t)
-      for (int u : nbr[t])
-        if (s[u] / p.gradation > s[t] * (1 + 1e-12)) {
-          s[t] = s[u] / p.gradation;
-          changed = true;
-        }
-  }
+  grade_tet_field(tets, p.gradation, s, &nbr);
   return s.cwiseMax(1.0).cwiseMin(p.max_scale);
 }
 

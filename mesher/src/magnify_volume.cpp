@@ -302,7 +302,14 @@ Status magnify_by_scale(const TetMesh& original, const Eigen::MatrixX3i& surface
   }
   const UntangleReport u = untangle(cm, locked, p.untangle, out.deformed.V, plane_vertices > 0 ? &slide : nullptr);
   out.inverted_tets = u.inverted_after;
-  out.self_intersections = cgal::self_intersecting_pairs(TriMesh{out.deformed.V.topRows(surface_vertices), surface_faces}, 1000);
+  {
+    std::vector<std::array<int, 2>> pairs;
+    out.self_intersections = cgal::self_intersecting_pairs(TriMesh{out.deformed.V.topRows(surface_vertices), surface_faces}, 1000, &pairs);
+    for (const auto& [a, b] : pairs) {
+      out.intersecting_faces.push_back(a);
+      out.intersecting_faces.push_back(b);
+    }
+  }
   if (stats) {
     stats->seconds = seconds_since(t0);
     stats->add("tets", static_cast<double>(original.T.rows()));

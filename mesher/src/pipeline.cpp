@@ -186,7 +186,7 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     char what[160];
     std::snprintf(what, sizeof what, "core offset %g and lattice shift %g: trying %s", gp.core_offset, gp.shift,
                   last_shift ? "a thicker padding" : "a shifted lattice");
-    if (!finish(what, !last && !kept, p.optimize)) continue;
+    if (!finish(what, (!last || p.grid_give_up_last) && !kept, p.optimize)) continue;
     if (!s) return s;
     if (!out.optimized) {
       if (kept) break;  // restored below

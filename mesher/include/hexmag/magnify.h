@@ -101,6 +101,8 @@ struct VolumeMagnification {
   Eigen::Index surface_vertices = 0;
   std::vector<RoiVolume> rois;
   long long self_intersections = 0;  ///< intersecting face pairs of the final deformed surface
+  /// magnify_by_scale: the surface faces of those pairs (up to 1000 pairs), to reduce the factors there
+  std::vector<int> intersecting_faces;
   long long repaired_tets = 0;       ///< tets the interior update inverted (or flattened) and untangling fixed
   long long inverted_tets = 0;       ///< tets of volume <= 0 left in the result
   int reductions = 0;                ///< rounds of factor reduction that were needed

@@ -34,6 +34,10 @@ struct PipelineParams {
   /// shifted lattice at the same core offset, and the mesh with the greater least scaled
   /// Jacobian is kept (issue 5's bound; 0: the first valid mesh is kept).
   double grid_retry_below = 0.3;
+  /// The last grid attempt may give up in the magnified space too, as the others do, when half
+  /// its inverted hexes stay there (its failure is the result either way, found sooner): for a
+  /// remeshing whose failure leaves the mesh before (adapt/distance.h).
+  bool grid_give_up_last = false;
   /// The uniform mesher of the magnified volume: "grid", or "polycube" (extract_polycube.h; its
   /// target_hexes is grid.target_hexes).  When the polycube fails at any step or its mesh keeps
   /// an inverted hex, the grid extractor runs instead and the stage says why.

@@ -9,6 +9,7 @@
 /// constant, chosen to minimize the predicted error of the next mesh of the same hex count (the
 /// magnified volume, and so h_uniform, grows with the factors).
 #include <Eigen/Core>
+#include <vector>
 
 #include "hexmag/segment.h"
 #include "hexmag/status.h"
@@ -30,6 +31,11 @@ Eigen::VectorXd hex_scale_field(const HexMesh& mesh, const Eigen::VectorXd& eta,
 /// none does), smoothed over face-adjacent tets and limited to the gradation.
 Eigen::VectorXd tet_scale_field(const TetMesh& tets, const HexMesh& mesh, const Eigen::VectorXd& hex_scale,
                                 const SizingParams& params);
+
+/// Raise every factor of a tet field to at least each face-adjacent tet's / gradation.
+/// @param[in] neighbors  tet_neighbors(tets), or nullptr to compute them
+void grade_tet_field(const TetMesh& tets, double gradation, Eigen::VectorXd& s,
+                     const std::vector<std::vector<int>>* neighbors = nullptr);
 
 /// The 6 tets of each hex (for locating points in a hex mesh): tet 6e + k belongs to hex e.
 TetMesh hex_to_tets(const HexMesh& mesh);

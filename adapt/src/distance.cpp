@@ -1,0 +1,159 @@
+#include "hexmag/adapt/distance.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "hexmag/map_back.h"
+
+namespace hexmag::adapt {
+
+Eigen::VectorXd distance_tet_scale(const VolumeMagnification& vm, const HexMesh& mesh, const QualityReport& q,
+                                   const TriMesh& input, const DistanceRefineParams& p, long long* hexes, long long* faces) {
+  const double target = p.target_permille, cap = p.sizing.max_scale;
+  auto factor = [&](double d) { return std::min(cap, std::sqrt(d / target)); };
+  Eigen::VectorXd ts = Eigen::VectorXd::Ones(vm.original.T.rows());
+  const TetLocator locator(vm.original);
+  auto raise = [&](const Eigen::Vector3d& x, double f) {
+    int t = -1;
+    Eigen::Vector4d bary;
+    locator.locate(x, t, bary);
+    if (t >= 0) ts[t] = std::max(ts[t], f);
+  };
+  // Each boundary hex over the target raises the tets holding its centre and its corners (a
+  // tet may be larger than the hex: a field read at the tets' centroids can miss it).
+  long long nh = 0;
+  for (Eigen::Index e = 0; e < q.surface_distance.size() && e < mesh.H.rows(); ++e) {
+    if (!(q.surface_distance[e] > target)) continue;
+    ++nh;
+    const double f = factor(q.surface_distance[e]);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d x = mesh.V.row(mesh.H(e, k)).transpose();
+      c += x / 8;
+      raise(x, f);
+    }
+    raise(c, f);
+  }
+  // The other direction: input triangles far from the hex boundary (a part cut off or missing)
+  // raise the tet holding their centroid.
+  std::vector<double> far;
+  const double diag = (input.V.colwise().maxCoeff() - input.V.colwise().minCoeff()).norm();
+  hausdorff_distance(input, hex_boundary_surface(mesh), 2e-3 * diag, nullptr, &far);
+  long long nf = 0;
+  for (Eigen::Index f = 0; f < input.F.rows(); ++f) {
+    const double d = far[f] / diag * 1000;
+    if (!(d > target)) continue;
+    ++nf;
+    raise((input.V.row(input.F(f, 0)) + input.V.row(input.F(f, 1)) + input.V.row(input.F(f, 2))).transpose() / 3, factor(d));
+  }
+  grade_tet_field(vm.original, p.sizing.gradation, ts);
+  if (hexes) *hexes = nh;
+  if (faces) *faces = nf;
+  return ts;
+}
+
+Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const PipelineParams& params,
+                          const DistanceRefineParams& rp, PipelineResult& res, DistanceRefineReport& report,
+                          std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
+  report = DistanceRefineReport{};
+  std::vector<StageStats> local;
+  std::vector<StageStats>& st = stages ? *stages : local;
+  QualityReport q;
+  Status s = quality_report(res.mesh, &input, QualityParams{}, q);
+  if (!s) return s;
+  report.before = report.after = q.hausdorff_mesh_to_ref;
+  if (!(rp.target_permille > 0) || res.extractor != "grid" || !res.optimized) return {};
+  // the tets of each vertex, to set the factors round the faces that would meet
+  std::vector<std::vector<int>> vertex_tets(res.vm.original.V.rows());
+  for (Eigen::Index t = 0; t < res.vm.original.T.rows(); ++t)
+    for (int k = 0; k < 4; ++k) vertex_tets[res.vm.original.T(t, k)].push_back(static_cast<int>(t));
+  for (int round = 1; round <= rp.rounds; ++round) {
+    if (std::max(q.hausdorff_mesh_to_ref, q.hausdorff_ref_to_mesh) <= rp.target_permille) break;
+    if (progress) progress("magnifying where the hex boundary misses the surface");
+    const std::string suffix = " (refined " + std::to_string(round) + ")";
+    StageStats ms("magnify by distance" + suffix);
+    const auto t0 = std::chrono::steady_clock::now();
+    long long hexes = 0, faces = 0;
+    Eigen::VectorXd ts = distance_tet_scale(res.vm, res.mesh, q, input, rp, &hexes, &faces);
+    VolumeMagnification vm;
+    Status m;
+    int retries = 0;
+    for (;; ++retries) {
+      m = magnify_by_scale(res.vm.deformed, seg.surface.F, res.vm.surface_vertices, ts, rp.scale_field, vm);
+      if (m || vm.intersecting_faces.empty() || retries == rp.intersection_retries) break;
+      std::vector<int> verts;
+      for (const int f : vm.intersecting_faces)
+        for (int k = 0; k < 3; ++k) verts.push_back(seg.surface.F(f, k));
+      for (int ring = 0; ring < 2; ++ring) {
+        std::vector<int> next = verts;
+        for (const int v : verts)
+          for (const int t : vertex_tets[v])
+            for (int k = 0; k < 4; ++k) next.push_back(res.vm.original.T(t, k));
+        std::sort(next.begin(), next.end());
+        next.erase(std::unique(next.begin(), next.end()), next.end());
+        verts = std::move(next);
+      }
+      for (const int v : verts)
+        for (const int t : vertex_tets[v]) ts[t] = 1;
+    }
+    ms.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ms.add("hexes_over", static_cast<double>(hexes));
+    ms.add("input_faces_over", static_cast<double>(faces));
+    ms.add("tets_scaled", static_cast<double>((ts.array() > 1 + 1e-9).count()));
+    ms.add("max_scale", ts.maxCoeff());
+    ms.add("intersection_retries", retries);
+    ms.add("h_dis_before", q.hausdorff_mesh_to_ref);
+    ++report.rounds;
+    if (!m) {
+      ms.warn(m.message() + ": the mesh before stays");
+      st.push_back(ms);
+      break;
+    }
+    st.push_back(ms);
+    vm.original = res.vm.original;
+    vm.rois = res.vm.rois;
+    PipelineResult next;
+    next.vm = std::move(vm);
+    // the core offset of the mesh kept, both lattice shifts, each given up as soon as its
+    // hexes stay inverted in the magnified space: a remeshing that needs a thicker padding is
+    // not worth its time (the elephant's, 40 s for nothing)
+    PipelineParams pp = params;
+    pp.extractor = "grid";
+    pp.core_offsets = {res.core_offset};
+    pp.grid_give_up_last = true;
+    const size_t first = st.size();
+    s = run_pipeline_on(seg.surface, pp, next, &st, progress);
+    for (size_t i = first; i < st.size(); ++i) st[i].name += suffix;
+    if (!s) return s;
+    if (!next.optimized) {
+      st.back().warn(next.optimized.message() + ": the mesh before stays");
+      break;
+    }
+    QualityReport q2;
+    if (!(s = quality_report(next.mesh, &input, QualityParams{}, q2))) return s;
+    StageStats& last = st.back();
+    last.add("h_dis", q2.hausdorff_mesh_to_ref);
+    // issue 5's quality bounds, 0.3 and 0.85, are not given up for the distance
+    const bool worse = q2.min_scaled_jacobian < std::min(0.3, q.min_scaled_jacobian) ||
+                       q2.avg_scaled_jacobian < std::min(0.85, q.avg_scaled_jacobian);
+    if (q2.hausdorff_mesh_to_ref >= q.hausdorff_mesh_to_ref || worse) {
+      char why[240];
+      std::snprintf(why, sizeof why,
+                    "the remeshed boundary is %.3g per mille from the input (before %.3g), its scaled Jacobian %.3g / %.3g (before %.3g / %.3g): the mesh before stays",
+                    q2.hausdorff_mesh_to_ref, q.hausdorff_mesh_to_ref, q2.min_scaled_jacobian, q2.avg_scaled_jacobian,
+                    q.min_scaled_jacobian, q.avg_scaled_jacobian);
+      last.warn(why);
+      break;
+    }
+    res = std::move(next);
+    q = std::move(q2);
+    ++report.kept;
+    report.after = q.hausdorff_mesh_to_ref;
+  }
+  return {};
+}
+
+}  // namespace hexmag::adapt
