@@ -2,6 +2,7 @@
 // Small hand-built meshes for the tests (OpenVolumeMesh-style fixtures).
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include "hexmag/hex_topology.h"
 #include "hexmag/types.h"
@@ -26,6 +27,20 @@ inline TriMesh box_surface(double sx = 1, double sy = 1, double sz = 1) {
       2, 3, 7, 2, 7, 6,      // y = sy
       3, 0, 4, 3, 4, 7;      // x = 0
   return s;
+}
+
+/// The tets whose centroids lie nearest to and farthest from p.
+inline std::pair<Eigen::Index, Eigen::Index> nearest_and_farthest_tet(const TetMesh& t, const Eigen::Vector3d& p) {
+  Eigen::Index near = 0, far = 0;
+  double dn = 1e300, df = -1;
+  for (Eigen::Index k = 0; k < t.T.rows(); ++k) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 4; ++j) c += t.V.row(t.T(k, j)).transpose() / 4;
+    const double d = (c - p).norm();
+    if (d < dn) dn = d, near = k;
+    if (d > df) df = d, far = k;
+  }
+  return {near, far};
 }
 
 inline std::string shared_dir() { return HEXMAG_SHARED_DIR; }

@@ -65,13 +65,7 @@ TEST(DistanceField, FarBoundaryHexesAskForTheCappedRootOfTheirDistance) {
   EXPECT_EQ(hexes, 1);
   EXPECT_DOUBLE_EQ(s.maxCoeff(), 1.8);
   EXPECT_DOUBLE_EQ(s.minCoeff(), 1.0);
-  Eigen::Index near = 0, far = 0;
-  double dn = 1e9, df = -1;
-  for (Eigen::Index k = 0; k < t.T.rows(); ++k) {
-    const double d = tet_centroid(t, k).norm();
-    if (d < dn) dn = d, near = k;
-    if (d > df) df = d, far = k;
-  }
+  const auto [near, far] = test::nearest_and_farthest_tet(t, Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(s[near], 1.8);
   EXPECT_DOUBLE_EQ(s[far], 1.0);
   EXPECT_LE(worst_gradation(t, s), p.sizing.gradation * (1 + 1e-9));

@@ -102,13 +102,7 @@ TEST(Sizing, FactorsAreLargestWhereTheErrorIsAndStayInRange) {
   ASSERT_EQ(st.size(), t.T.rows());
   EXPECT_GE(st.minCoeff(), 1.0);
   EXPECT_LE(st.maxCoeff(), p.max_scale);
-  Eigen::Index near = 0, far = 0;
-  double dn = 1e9, df = -1;
-  for (Eigen::Index k = 0; k < t.T.rows(); ++k) {
-    const double d = tet_centroid(t, k).norm();
-    if (d < dn) dn = d, near = k;
-    if (d > df) df = d, far = k;
-  }
+  const auto [near, far] = test::nearest_and_farthest_tet(t, Eigen::Vector3d::Zero());
   EXPECT_GT(st[near], st[far]);
   EXPECT_LT(st[far], 1.5) << "far from the error the factor stays near 1";
 }
