@@ -41,7 +41,7 @@ Eigen::VectorXd distance_tet_scale(const VolumeMagnification& vm, const HexMesh&
   // raise the tet holding their centroid.
   std::vector<double> far;
   const double diag = (input.V.colwise().maxCoeff() - input.V.colwise().minCoeff()).norm();
-  hausdorff_distance(input, hex_boundary_surface(mesh), 2e-3 * diag, nullptr, &far);
+  hausdorff_distance(input, hex_boundary_surface(mesh), QualityParams{}.hausdorff_spacing_rel * diag, nullptr, &far);
   long long nf = 0;
   for (Eigen::Index f = 0; f < input.F.rows(); ++f) {
     const double d = far[f] / diag * 1000;
