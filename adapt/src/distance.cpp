@@ -117,12 +117,14 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     vm.rois = res.vm.rois;
     PipelineResult next;
     next.vm = std::move(vm);
-    // the core offset of the mesh kept, both lattice shifts, each given up as soon as its
-    // hexes stay inverted in the magnified space: a remeshing that needs a thicker padding is
-    // not worth its time (the elephant's, 40 s for nothing)
+    // the core offset and lattice shift of the mesh kept, given up as soon as hexes stay
+    // inverted in the magnified space: a remeshing that needs another lattice is not worth its
+    // time (the elephant's and fandisk's second lattices, 20 s each for nothing; the meshes
+    // kept, bear's and bunny00's, came from the first)
     PipelineParams pp = params;
     pp.extractor = "grid";
     pp.core_offsets = {res.core_offset};
+    pp.grid_shifts = {res.grid_shift};
     pp.grid_give_up_last = true;
     const size_t first = st.size();
     s = run_pipeline_on(seg.surface, pp, next, &st, progress);

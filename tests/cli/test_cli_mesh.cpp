@@ -91,7 +91,7 @@ TEST(CliMesh, TheShiftedLatticesMeshIsKeptOnlyWhenItIsBetter) {
 // The remeshing where the boundary misses the surface (adapt/distance.h): its first mesh is
 // the mesh --refine-distance 0 gives, and the remeshed one is kept only when it is closer to the
 // input and its scaled Jacobian stays within issue 5's bounds.  Measured on the bear at 5,000
-// hexes: 15.7 per mille, then 13.2 (0.501 / 0.854).
+// hexes: 15.7 per mille, then 14.1 (0.501 / 0.857).
 TEST(CliMesh, TheRemeshingWhereTheBoundaryMissesTheSurfaceIsKeptOnlyWhenCloser) {
   auto mesh = [](const std::string& name, const std::string& opts) {
     const CliRun c = run("mesh " + model("bear") + " -o " + test::tmp_path(name + ".vtu") + " " + opts);

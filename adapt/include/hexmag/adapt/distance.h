@@ -27,15 +27,15 @@ namespace hexmag::adapt {
 struct DistanceRefineParams {
   double target_permille = 3;  ///< distance aimed at, per mille of the input's diagonal (issue 5's bound)
   int rounds = 1;              ///< remeshings at most (each on the last one kept)
-  /// The field: the factors graded by 1.3 between face-adjacent tets (max_scale and gradation
-  /// are used, not the smoothing).  The largest factor of a round:
-  /// 1.8 gave the bear 6.97 and bunny00 11.13 per mille from 12.08 and 18.65; 2.5 gave 6.34 and
-  /// 20.40 (bench/README.md, session 25).
+  /// The field: the factors graded by 1.15 between face-adjacent tets (max_scale and gradation
+  /// are used, not the smoothing), at most 1.8.  bunny00 / bear H_dis at 10,000 hexes (from 18.65
+  /// / 12.08): gradation 1.5 12.34 / 6.27, 1.3 11.61 / 6.15, 1.15 9.15 / 5.85, 1.1 10.05 / 6.00;
+  /// with 1.15, largest factor 1.5 12.90 / 6.61, 2.2 14.98 / 6.27 (bench/README.md, session 25).
   SizingParams sizing = default_sizing();
   static SizingParams default_sizing() {
     SizingParams s;
     s.max_scale = 1.8;
-    s.gradation = 1.3;
+    s.gradation = 1.15;
     return s;
   }
   /// Where the magnified surface would cross itself, the factors within two rings of tets of the
