@@ -216,13 +216,10 @@ int cmd_mesh(int argc, char** argv) {
     const Eigen::MatrixX3i colours = polycube_label_colours(res.polycube.map.face_label);
     if (!(s = write_surface(args.str("polycube"), cube, &colours))) return fail(s);
   }
-  // 7. measure
-  progress("measuring");
+  // 7. measure (refine_by_distance measured the mesh kept)
   StageStats q_stats("quality");
-  const double t0 = now_seconds();
-  QualityReport q;
-  if (!(s = quality_report(mesh, &surf, QualityParams{}, q))) return fail(s);
-  q_stats.seconds = seconds_since(t0);
+  const QualityReport& q = refined.quality;
+  q_stats.seconds = refined.quality_seconds;
   q_stats.add("min_sj", q.min_scaled_jacobian);
   q_stats.add("avg_sj", q.avg_scaled_jacobian);
   q_stats.add("hausdorff_permille", q.hausdorff_permille);

@@ -55,14 +55,44 @@ Eigen::VectorXd distance_tet_scale(const VolumeMagnification& vm, const HexMesh&
   return ts;
 }
 
+namespace {
+
+// The vertices of the given surface faces and of the tets within `rings` rings of tets of them.
+std::vector<int> vertices_near(const std::vector<int>& faces, const Eigen::MatrixX3i& F, const TetMesh& tets,
+                               const std::vector<std::vector<int>>& vertex_tets, int rings) {
+  std::vector<int> verts;
+  for (const int f : faces)
+    for (int k = 0; k < 3; ++k) verts.push_back(F(f, k));
+  for (int ring = 0; ring < rings; ++ring) {
+    std::vector<int> next = verts;
+    for (const int v : verts)
+      for (const int t : vertex_tets[v])
+        for (int k = 0; k < 4; ++k) next.push_back(tets.T(t, k));
+    std::sort(next.begin(), next.end());
+    next.erase(std::unique(next.begin(), next.end()), next.end());
+    verts = std::move(next);
+  }
+  return verts;
+}
+
+}  // namespace
+
 Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const PipelineParams& params,
                           const DistanceRefineParams& rp, PipelineResult& res, DistanceRefineReport& report,
                           std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
   report = DistanceRefineReport{};
   std::vector<StageStats> local;
   std::vector<StageStats>& st = stages ? *stages : local;
-  QualityReport q;
-  Status s = quality_report(res.mesh, &input, QualityParams{}, q);
+  // the quality report of a mesh, timed
+  auto measure = [&](const HexMesh& mesh, QualityReport& q, double& seconds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Status m = quality_report(mesh, &input, QualityParams{}, q);
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return m;
+  };
+  if (progress) progress("measuring");
+  QualityReport& q = report.quality;
+  Status s = measure(res.mesh, q, report.quality_seconds);
   if (!s) return s;
   report.before = report.after = q.hausdorff_mesh_to_ref;
   if (!(rp.target_permille > 0) || res.extractor != "grid" || !res.optimized) return {};
@@ -84,19 +114,7 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     for (;; ++retries) {
       m = magnify_by_scale(res.vm.deformed, seg.surface.F, res.vm.surface_vertices, ts, rp.scale_field, vm);
       if (m || vm.intersecting_faces.empty() || retries == rp.intersection_retries) break;
-      std::vector<int> verts;
-      for (const int f : vm.intersecting_faces)
-        for (int k = 0; k < 3; ++k) verts.push_back(seg.surface.F(f, k));
-      for (int ring = 0; ring < 2; ++ring) {
-        std::vector<int> next = verts;
-        for (const int v : verts)
-          for (const int t : vertex_tets[v])
-            for (int k = 0; k < 4; ++k) next.push_back(res.vm.original.T(t, k));
-        std::sort(next.begin(), next.end());
-        next.erase(std::unique(next.begin(), next.end()), next.end());
-        verts = std::move(next);
-      }
-      for (const int v : verts)
+      for (const int v : vertices_near(vm.intersecting_faces, seg.surface.F, res.vm.original, vertex_tets, 2))
         for (const int t : vertex_tets[v]) ts[t] = 1;
     }
     ms.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -135,7 +153,8 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
       break;
     }
     QualityReport q2;
-    if (!(s = quality_report(next.mesh, &input, QualityParams{}, q2))) return s;
+    double q2_seconds = 0;
+    if (!(s = measure(next.mesh, q2, q2_seconds))) return s;
     StageStats& last = st.back();
     last.add("h_dis", q2.hausdorff_mesh_to_ref);
     // issue 5's quality bounds, 0.3 and 0.85, are not given up for the distance
@@ -152,6 +171,7 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     }
     res = std::move(next);
     q = std::move(q2);
+    report.quality_seconds = q2_seconds;
     ++report.kept;
     report.after = q.hausdorff_mesh_to_ref;
   }

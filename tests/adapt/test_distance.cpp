@@ -92,8 +92,8 @@ TEST(DistanceField, InputFacesTheHexBoundaryMissesAskToo) {
   EXPECT_GE(faces, 2) << "the top's two triangles at least";
   double top = 0, bottom = 1e9;
   for (Eigen::Index k = 0; k < t.T.rows(); ++k) {
-    const double z = tet_centroid(t, k).z();
     const Eigen::Vector3d c = tet_centroid(t, k);
+    const double z = c.z();
     const bool middle = std::abs(c.x() - 0.5) < 0.2 && std::abs(c.y() - 0.5) < 0.2;
     if (z > 0.8) top = std::max(top, s[k]);
     if (middle && z < 0.1) bottom = std::min(bottom, s[k]);

@@ -55,9 +55,14 @@ struct DistanceRefineReport {
   int rounds = 0;                 ///< remeshings run
   int kept = 0;                   ///< of those, the meshes kept
   double before = 0, after = 0;   ///< Hausdorff distance hex boundary -> input, per mille
+  /// The quality report of the mesh in `result` at the end, against `input` (made also when the
+  /// remeshing is off, so the caller need not measure the mesh again), and its seconds.
+  QualityReport quality;
+  double quality_seconds = 0;
 };
 
-/// Remesh `result` (a valid mesh of run_pipeline on seg with params) where it misses `input`.
+/// Measure `result` (a mesh of run_pipeline on seg with params) against `input`, and remesh it
+/// where it misses `input` when it is a valid grid mesh and the target is positive.
 /// Each round's stages are appended to `stages` with " (refined K)" after their names.
 /// @return error only if a stage fails outright; a round that does not improve leaves result
 ///         as it was
