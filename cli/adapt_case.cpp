@@ -219,7 +219,7 @@ Status mesh_case(const AdaptCase& c, long long target_hex, const TetMesh* vm_ori
     StageStats st("magnify by scale");
     s = magnify_by_scale(*vm_original, c.seg.surface.F, c.seg.surface.V.rows(), tet_scale, c.scale_field, out.vm, &st);
     stages.push_back(st);
-    if (s) s = run_pipeline_on(c.seg.surface, pp, out, &stages);
+    if (s) s = run_pipeline_on(c.seg, pp, out, &stages);
   }
   if (!s) return s;
   if (!out.optimized) return out.optimized;

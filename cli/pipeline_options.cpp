@@ -9,6 +9,11 @@ namespace hexmag::cli {
 
 void declare_segment_options(Args& args) {
   args.option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000")
+      .option("fit-tolerance", "E",
+              "where the working surface misses the input by more than E per mille of the diagonal, the hex boundary is "
+              "fitted to the input remeshed with edges up to 8 times finer there (bunny00's ear: 11.9 per mille at 8,000 "
+              "faces, 1.4 so; 0: the working surface)",
+              "1")
       .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
       .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
       .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
@@ -25,6 +30,7 @@ SegmentParams read_segment_options(const Args& args) {
   SegmentParams p;
   p.target_faces = static_cast<int>(args.integer("faces", 0, 2000000));
   if (p.target_faces > 0 && p.target_faces < 200) throw UsageError("--faces: at least 200 (or 0)");
+  p.remesh_tolerance_rel = args.number("fit-tolerance", 0.0, 1000.0) / 1000;
   p.min_scale = args.number("min-scale", 1.0, 100.0);
   p.max_scale = args.number("max-scale", 1.0, 100.0);
   p.merge_ratio = args.number("merge-ratio", 1.0, 100.0);

@@ -145,7 +145,7 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     pp.grid_shifts = {res.grid_shift};
     pp.grid_give_up_last = true;
     const size_t first = st.size();
-    s = run_pipeline_on(seg.surface, pp, next, &st, progress);
+    s = run_pipeline_on(seg, pp, next, &st, progress);
     for (size_t i = first; i < st.size(); ++i) st[i].name += suffix;
     if (!s) return s;
     if (!next.optimized) {

@@ -18,10 +18,10 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   Status s = magnify_volume(seg, mp, p.volume, out.vm, stages);
   if (!s) return s;
   const bool own_band = p.extractor == "polycube" && p.polycube_falls_back && mp.band != p.surface.band && !out.vm.rois.empty();
-  if (!own_band) return run_pipeline_on(seg.surface, p, out, stages, progress);
+  if (!own_band) return run_pipeline_on(seg, p, out, stages, progress);
   PipelineParams pc = p;
   pc.polycube_falls_back = false;
-  s = run_pipeline_on(seg.surface, pc, out, stages, progress);
+  s = run_pipeline_on(seg, pc, out, stages, progress);
   if (s || out.polycube_failure.empty()) return s;
   // the polycube failed: the grid on the grid's own magnification
   const std::string failure = out.polycube_failure;
@@ -40,13 +40,13 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   for (size_t i = first; i < st.size(); ++i) st[i].name += std::string(" (band ") + band + ")";
   PipelineParams pg = p;
   pg.extractor = "grid";
-  s = run_pipeline_on(seg.surface, pg, out, stages, progress);
+  s = run_pipeline_on(seg, pg, out, stages, progress);
   out.polycube = std::move(failed);
   out.polycube_failure = failure;
   return s;
 }
 
-Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, PipelineResult& out,
+Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
                        std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
   auto say = [&](const char* what) {
     if (progress) progress(what);
@@ -54,9 +54,10 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
   std::vector<StageStats> local;
   std::vector<StageStats>& st = stages ? *stages : local;
   Status s;
-  // Surface vertices slide on the working surface (projecting onto bunny00's 75k raw triangles
-  // folded hexes).
-  out.deformed_surface = TriMesh{out.vm.deformed.V.topRows(out.vm.surface_vertices), surface.F};
+  // In the magnified space the surface vertices slide on the deformed working surface; in the
+  // original space on the fitting surface, the input remeshed finer where the working surface
+  // misses it (projecting onto bunny00's 75k raw triangles folded hexes).
+  out.deformed_surface = TriMesh{out.vm.deformed.V.topRows(out.vm.surface_vertices), seg.surface.F};
   if (p.core_offsets.empty()) return Status::error("pipeline: no core offset to try");
   // Optimize the uniform mesh in the magnified space, map it back and optimize it there.
   // @return false when a hex stayed inverted in the magnified space and `may_give_up` let the
@@ -99,6 +100,8 @@ Status run_pipeline_on(const TriMesh& surface, const PipelineParams& p, Pipeline
     st.push_back(mb);
     say("optimizing");
     StageStats o2("optimize");
+    // (patch labels number the working surface's faces: with them, the working surface)
+    const TriMesh& surface = out.grid.labels.empty() ? seg.fitting_surface() : seg.surface;
     out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op, out.mesh, nullptr, &o2);
     if (!out.optimized && may_give_up) o2.warn(out.optimized.message() + " with " + what);
     st.push_back(o2);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -11,6 +12,7 @@
 
 #include "adapters/cgal_adapters.h"
 #include "hexmag/aabb.h"
+#include "hexmag/quality.h"
 #include "hexmag/surface_check.h"
 
 namespace hexmag {
@@ -122,6 +124,49 @@ std::vector<std::vector<int>> boundary_chains(const TriMesh& m, const Eigen::Vec
   return chains;
 }
 
+// Raises by one the level of every input face within `edge` of a face whose farthest sample
+// is over `tol` from the working surface (far: per face), up to max_level.
+// @return whether any level rose
+bool refine_levels(const TriMesh& surf, const std::vector<double>& far, double tol, double edge, int max_level,
+                   std::vector<int>& level) {
+  std::vector<Eigen::Vector3d> centre(surf.F.rows());
+  for (Eigen::Index f = 0; f < surf.F.rows(); ++f)
+    centre[f] = (surf.V.row(surf.F(f, 0)) + surf.V.row(surf.F(f, 1)) + surf.V.row(surf.F(f, 2))).transpose() / 3;
+  // the missed faces' centres hashed in cells of size `edge`
+  auto key = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d c = (x / edge).array().floor();
+    return std::array<long long, 3>{static_cast<long long>(c[0]), static_cast<long long>(c[1]), static_cast<long long>(c[2])};
+  };
+  std::map<std::array<long long, 3>, std::vector<int>> cells;
+  for (Eigen::Index f = 0; f < surf.F.rows(); ++f)
+    if (far[f] > tol) cells[key(centre[f])].push_back(static_cast<int>(f));
+  if (cells.empty()) return false;
+  std::vector<int> next = level;
+  bool rose = false;
+  for (Eigen::Index f = 0; f < surf.F.rows(); ++f) {
+    if (level[f] >= max_level) continue;
+    const auto k = key(centre[f]);
+    bool near = false;
+    for (long long a = -1; a <= 1 && !near; ++a)
+      for (long long b = -1; b <= 1 && !near; ++b)
+        for (long long c = -1; c <= 1 && !near; ++c) {
+          const auto it = cells.find({k[0] + a, k[1] + b, k[2] + c});
+          if (it == cells.end()) continue;
+          for (const int g : it->second)
+            if ((centre[g] - centre[f]).norm() <= edge) {
+              near = true;
+              break;
+            }
+        }
+    if (near) {
+      next[f] = level[f] + 1;
+      rose = true;
+    }
+  }
+  level = std::move(next);
+  return rose;
+}
+
 }  // namespace
 
 Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation& out, StageStats* stats) {
@@ -131,15 +176,20 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
   out = Segmentation{};
   auto t0 = std::chrono::steady_clock::now();
   // 1. Working resolution.
+  double remesh_miss_before = 0, remesh_miss = 0;  // input -> working surface, of the diagonal
+  int remesh_passes = 0, remesh_level = 0;
+  double edge = 0;         // of the working surface
+  bool remeshed = false;   // the working surface is not the input
   if (p.target_faces > 0) {
     double area = 0;
     for (Eigen::Index f = 0; f < surf.F.rows(); ++f)
       area += 0.5 * (surf.V.row(surf.F(f, 1)) - surf.V.row(surf.F(f, 0)))
                         .cross(surf.V.row(surf.F(f, 2)) - surf.V.row(surf.F(f, 0)))
                         .norm();
-    const double edge = std::sqrt(4 * area / (std::sqrt(3.0) * p.target_faces));
+    edge = std::sqrt(4 * area / (std::sqrt(3.0) * p.target_faces));
     Status s = cgal::isotropic_remesh(surf, edge, p.feature_angle_deg, p.remesh_iterations, out.surface);
     if (!s) return s;
+    remeshed = true;
     SurfaceCheckParams cp;
     cp.self_intersections = false;
     s = check_surface("remeshed surface", out.surface, cp);
@@ -153,9 +203,37 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
                              " faces are too many to keep: try another --faces, or --faces 0");
       if (stats) stats->warn(what + ": the input's " + std::to_string(surf.F.rows()) + " faces are the working surface");
       out.surface = surf;
+      remeshed = false;
     }
   } else {
     out.surface = surf;
+  }
+  // The fitting surface: the input remeshed again with finer edges where the working surface
+  // misses it.  The segmentation stays on the working surface (its skeleton and ROIs change
+  // with the resolution: bunny00 uniform at 32,000 faces has no ROI).
+  if (remeshed && p.remesh_tolerance_rel > 0 && p.remesh_max_level > 0) {
+    const double diag = (surf.V.colwise().maxCoeff() - surf.V.colwise().minCoeff()).norm();
+    const double spacing = std::min(0.25 * edge, 2e-3 * diag), tol = p.remesh_tolerance_rel * diag;
+    std::vector<int> level(surf.F.rows(), 0);
+    const TriMesh* current = &out.surface;
+    for (int pass = 0; pass < p.remesh_max_level; ++pass) {
+      std::vector<double> far;
+      const double miss = hausdorff_distance(surf, *current, spacing, nullptr, &far).first;
+      if (pass == 0) remesh_miss_before = miss / diag;
+      remesh_miss = miss / diag;
+      if (miss <= tol || !refine_levels(surf, far, tol, edge, p.remesh_max_level, level)) break;
+      Status s = cgal::isotropic_remesh(surf, edge, p.feature_angle_deg, p.remesh_iterations, out.fit_surface, level);
+      if (!s) return Status::error("segmentation: the fitting surface: " + s.message());
+      current = &out.fit_surface;
+      ++remesh_passes;
+      remesh_level = *std::max_element(level.begin(), level.end());
+      if (pass + 1 == p.remesh_max_level) remesh_miss = hausdorff_distance(surf, *current, spacing).first / diag;
+    }
+    // no closer (the miss on a crease, which the levels do not move): no fitting surface
+    if (remesh_passes > 0 && remesh_miss >= remesh_miss_before) {
+      out.fit_surface = TriMesh{};
+      remesh_passes = 0;
+    }
   }
   const double t_remesh = seconds_since(t0);
   // 2. Skeleton and medial sizes.
@@ -369,6 +447,12 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     stats->add("segments", static_cast<double>(out.segments.size()));
     stats->add("rois", static_cast<double>(std::count_if(out.segments.begin(), out.segments.end(), [](const Segment& g) { return g.roi; })));
     stats->add("remesh_s", t_remesh);
+    if (remesh_miss_before > 0) stats->add("working_miss_permille", 1000 * remesh_miss_before);
+    if (remesh_passes > 0) {
+      stats->add("fit_faces", static_cast<double>(out.fit_surface.F.rows()));
+      stats->add("fit_miss_permille", 1000 * remesh_miss);
+      stats->add("fit_finest_level", remesh_level);
+    }
     stats->add("skeleton_s", t_skel);
     stats->add("segment_s", seconds_since(t0));
   }

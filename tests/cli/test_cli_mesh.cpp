@@ -90,15 +90,15 @@ TEST(CliMesh, TheShiftedLatticesMeshIsKeptOnlyWhenItIsBetter) {
 
 // The remeshing where the boundary misses the surface (adapt/distance.h): its first mesh is
 // the mesh --refine-distance 0 gives, and the remeshed one is kept only when it is closer to the
-// input and its scaled Jacobian stays within issue 5's bounds.  Measured on the bear at 5,000
-// hexes: 15.7 per mille, then 14.1 (0.501 / 0.857).
+// input and its scaled Jacobian stays within issue 5's bounds.  Measured on the bear at 7,000
+// hexes: 18.5 per mille, then 6.5 (0.500 / 0.870).
 TEST(CliMesh, TheRemeshingWhereTheBoundaryMissesTheSurfaceIsKeptOnlyWhenCloser) {
   auto mesh = [](const std::string& name, const std::string& opts) {
     const CliRun c = run("mesh " + model("bear") + " -o " + test::tmp_path(name + ".vtu") + " " + opts);
     EXPECT_EQ(c.code, 0) << c.err;
     return read_json(test::tmp_path(name + ".report.json"));
   };
-  const nlohmann::json j = mesh("bear_refine", "--target-hex 5000");
+  const nlohmann::json j = mesh("bear_refine", "--target-hex 7000");
   const auto& r = j["distance_refinement"];
   EXPECT_EQ(r["target_permille"].get<double>(), 3.0);
   EXPECT_EQ(r["rounds"].get<int>(), 1);
@@ -108,18 +108,18 @@ TEST(CliMesh, TheRemeshingWhereTheBoundaryMissesTheSurfaceIsKeptOnlyWhenCloser) 
   EXPECT_NEAR(j["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), after, 1e-9) << "the report's mesh is the one kept";
   EXPECT_GE(j["quality"]["min_scaled_jacobian"].get<double>(), 0.3);
   EXPECT_GE(j["quality"]["avg_scaled_jacobian"].get<double>(), 0.85);
-  EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 5000.0, 0.05 * 5000);
+  EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 7000.0, 0.05 * 7000);
   int remeshed = 0;
   for (const auto& st : j["stages"]) remeshed += st["name"] == "magnify by distance (refined 1)" || st["name"] == "extract grid (refined 1)";
   EXPECT_GE(remeshed, 2);
   // without the remeshing: the first mesh, and no stage of a second
-  const nlohmann::json j0 = mesh("bear_refine0", "--target-hex 5000 --refine-distance 0");
+  const nlohmann::json j0 = mesh("bear_refine0", "--target-hex 7000 --refine-distance 0");
   EXPECT_NEAR(j0["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), before, 1e-9);
   EXPECT_EQ(j0["distance_refinement"]["rounds"].get<int>(), 0);
   for (const auto& st : j0["stages"]) EXPECT_EQ(st["name"].get<std::string>().find("refined"), std::string::npos);
   // factors capped at 1: the volume is not magnified again, the remeshing gives the same
   // distance, which is no gain, and the first mesh stays
-  const nlohmann::json j1 = mesh("bear_refine1", "--target-hex 5000 --refine-max 1");
+  const nlohmann::json j1 = mesh("bear_refine1", "--target-hex 7000 --refine-max 1");
   EXPECT_EQ(j1["distance_refinement"]["rounds"].get<int>(), 1);
   EXPECT_EQ(j1["distance_refinement"]["kept"].get<int>(), 0);
   EXPECT_NEAR(j1["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), before, 1e-9);

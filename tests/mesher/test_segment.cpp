@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "hexmag/quality.h"
 #include "hexmag/segment.h"
 #include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
@@ -96,6 +97,34 @@ TEST(Segment, RepeatedCallsAreIdentical) {
   EXPECT_EQ(a.face_segment, b.face_segment);
   ASSERT_EQ(a.segments.size(), b.segments.size());
   for (size_t i = 0; i < a.segments.size(); ++i) EXPECT_EQ(a.segments[i].scale, b.segments[i].scale);
+}
+
+// A cylinder thinner than the working edges: the uniform remeshing cuts its end (24.9 per
+// mille of the diagonal at 1,000 faces, measured); the fitting surface follows the input within
+// the tolerance (0.97), and the working surface and its segments are those without it.
+TEST(Segment, TheFittingSurfaceFollowsTheInputWhereTheWorkingSurfaceMissesIt) {
+  const TriMesh in = sphere_with_cylinder(1, 0.1, 1, 48);
+  SegmentParams p;
+  p.target_faces = 1000;
+  const Segmentation seg = run(in, p);
+  const double diag = (in.V.colwise().maxCoeff() - in.V.colwise().minCoeff()).norm();
+  const double spacing = 2e-3 * diag;
+  EXPECT_GT(hausdorff_distance(in, seg.surface, spacing).first, 10e-3 * diag) << "the working surface cuts the cylinder";
+  ASSERT_GT(seg.fit_surface.F.rows(), seg.surface.F.rows());
+  EXPECT_EQ(&seg.fitting_surface(), &seg.fit_surface);
+  const auto [in_to_fit, fit_to_in] = hausdorff_distance(in, seg.fit_surface, spacing);
+  EXPECT_LE(in_to_fit, 1.5e-3 * diag) << "within the tolerance, 1e-3 of the diagonal, and the sampling's slack";
+  EXPECT_LE(fit_to_in, 1.5e-3 * diag);
+  TriMesh closed = seg.fit_surface;
+  EXPECT_TRUE(check_surface("fitting surface", closed, SurfaceCheckParams{}).ok()) << "closed and manifold";
+  // without it: no fitting surface, the same working surface and segments
+  p.remesh_tolerance_rel = 0;
+  const Segmentation plain = run(in, p);
+  EXPECT_EQ(plain.fit_surface.F.rows(), 0);
+  EXPECT_EQ(&plain.fitting_surface(), &plain.surface);
+  EXPECT_EQ(plain.surface.V, seg.surface.V);
+  EXPECT_EQ(plain.surface.F, seg.surface.F);
+  EXPECT_EQ(plain.face_segment, seg.face_segment);
 }
 
 TEST(Segment, NeighboursAndBoundaryLoops) {

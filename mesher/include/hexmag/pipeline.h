@@ -104,9 +104,10 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& params, Pipel
                     const std::function<void(const char*)>& progress = {});
 
 /// Steps 4-6 on a magnification made elsewhere (e.g. by a sizing field, magnify_by_scale):
-/// out.vm is taken as given; `surface` is the original working surface, whose vertices are the
-/// first vm.surface_vertices of the tet meshes and whose triangles bound them.
-Status run_pipeline_on(const TriMesh& surface, const PipelineParams& params, PipelineResult& out,
+/// out.vm is taken as given; seg.surface is the original working surface, whose vertices are
+/// the first vm.surface_vertices of the tet meshes and whose triangles bound them.  In the
+/// original space the hex boundary slides on seg.fitting_surface().
+Status run_pipeline_on(const Segmentation& seg, const PipelineParams& params, PipelineResult& out,
                        std::vector<StageStats>* stages = nullptr,
                        const std::function<void(const char*)>& progress = {});
 

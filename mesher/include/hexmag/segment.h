@@ -22,6 +22,13 @@ struct SegmentParams {
   /// surface when it has at most this many faces (dino: 0.476 / 0.872 at 10,000 hexes), and the
   /// segmentation fails with the reason otherwise.
   int keep_input_faces = 20000;
+  /// Where the working surface misses the input by more than remesh_tolerance_rel of the
+  /// diagonal (a thin tip the uniform edges cut off: bunny00's ear, 11.9 per mille at 8,000
+  /// faces), the fitting surface (Segmentation::fit_surface) is the input remeshed with edges
+  /// half as long within one working edge of the faces missed, and so on, at most
+  /// remesh_max_level times (edges 1/2^level as long); 0: no fitting surface.
+  double remesh_tolerance_rel = 1e-3;
+  int remesh_max_level = 3;
   double feature_angle_deg = 60;   ///< dihedral angle above which an edge is kept sharp
   int remesh_iterations = 3;
   /// CGAL's medially-centred flow (Voronoi poles): better centred skeletons, so better medial
@@ -86,6 +93,11 @@ struct Segment {
 
 struct Segmentation {
   TriMesh surface;                    ///< the resampled working surface
+  /// The input resampled with finer edges where the working surface misses it (by more than
+  /// SegmentParams::remesh_tolerance_rel), or empty when it does not: the hex boundary's
+  /// vertices slide on it in the original space.
+  TriMesh fit_surface;
+  const TriMesh& fitting_surface() const { return fit_surface.F.rows() > 0 ? fit_surface : surface; }
   Eigen::VectorXd vertex_medial;      ///< #V medial ball size (distance to the skeletal point)
   Eigen::VectorXd face_medial;        ///< #F shape diameter value (mean of its vertices')
   Eigen::VectorXi face_segment;       ///< #F segment id in 0..#segments-1

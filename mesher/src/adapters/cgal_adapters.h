@@ -26,8 +26,11 @@ struct SkeletonGraph {
 
 /// Isotropic remeshing (CGAL PMP) to the target edge length; edges sharper than the feature
 /// angle (dihedral, degrees) are detected first and kept as constraints.
+/// @param level  empty, or #F of `in`: face f is remeshed to edge_length / 2^level[f].  The
+///               faces of each level are remeshed as one patch, the coarsest first, each patch's
+///               border kept (so the levels meet along the input's own edges).
 Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_angle_deg, int iterations,
-                        TriMesh& out);
+                        TriMesh& out, const std::vector<int>& level = {});
 
 /// Raw ray-cast shape diameter per face (CGAL sdf_values, no normalization): a diameter in mesh
 /// units, 0 where no ray hit.
