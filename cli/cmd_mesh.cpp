@@ -94,8 +94,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("thin", "K", "experimental: with --roi auto, parts thinner than K elements (ray-cast shape diameter) outside the segmentation's ROIs become ROIs too; with 3 the elephant's tail is meshed (valid, 0.342 / 0.861), fandisk's Hausdorff distance falls a little (14.5 to 13.8 per mille), but bunny00's rises to 44 and its least scaled Jacobian falls to 0.315 (see bench/README.md, session 24) (0: off)", "0")
       .option("fit-weight", "W", "pull of the grid mesh's surface vertices towards the surface parts the boundary misses (0: off; 2 fits tips and creases better, see bench/README.md; the polycube's mesh always has 2)", "0")
       .option("refine-distance", "E", "remesh where the hex boundary is more than E per mille of the diagonal from the input, or the input from it: the magnified volume magnified again there by sqrt(distance / E), and the new mesh kept when it is closer and its least and average scaled Jacobian do not fall under 0.3 and 0.85 (or under the first mesh's, if lower) (0: off, and off with --roi none unless given; at 10,000 hexes the bear's 12.1 per mille becomes 5.9, bunny00's 18.7 9.2; fandisk, anchor, knot and elephant keep their first mesh: see bench/README.md)", "3")
-      .option("refine-rounds", "N", "with --refine-distance: remeshings at most", "1")
-      .option("refine-max", "F", "with --refine-distance: largest factor of a remeshing", "1.8")
+      .option("refine-rounds", "N", "with --refine-distance: remeshings at most; each magnifies the first magnified volume by the factors of the rounds before times those the last mesh asks for, and one farther from the input than the mesh it was measured on ends them (2 rounds: the bear at 10,000 hexes 6.26 -> 5.95 per mille, 20 s more on bunny00; see bench/README.md)", "1")
+      .option("refine-max", "F", "with --refine-distance: largest factor one remeshing asks for", "1.8")
+      .option("refine-total-max", "F", "with --refine-distance: largest factor of the rounds' factors multiplied", "3")
       .flag("pillow", "experimental: pillow the padding by surface patch (between creases), so creases in any direction run along boundary edges (the plate with a hole: 2.0 per mille at 2,400 hexes against 12 without; fandisk and anchor keep inverted hexes: see bench/README.md)");
   declare_magnify_options(args);
   if (!args.parse(argc, argv, 2)) return 0;
@@ -136,6 +137,7 @@ int cmd_mesh(int argc, char** argv) {
   if (args.str("roi") == "none" && !args.has("refine-distance")) rp.target_permille = 0;
   rp.rounds = static_cast<int>(args.integer("refine-rounds", 0, 20));
   rp.sizing.max_scale = args.number("refine-max", 1.0, 4.0);
+  rp.total_max_scale = args.number("refine-total-max", 1.0, 8.0);
   ThinRoiParams tp;
   tp.target_hexes = gp.target_hexes;
   tp.elements_across = args.number("thin", 0.0, 100.0);

@@ -100,6 +100,14 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
   std::vector<std::vector<int>> vertex_tets(res.vm.original.V.rows());
   for (Eigen::Index t = 0; t < res.vm.original.T.rows(); ++t)
     for (int k = 0; k < 4; ++k) vertex_tets[res.vm.original.T(t, k)].push_back(static_cast<int>(t));
+  // Every round magnifies the first magnified volume (not the last round's) by a field that
+  // accumulates: the factors the last mesh asks for multiply those of the rounds before, at
+  // most total_max_scale, so a place still too far is magnified further and one that came close
+  // keeps its factor.  The field is measured on the last mesh made, kept or not.
+  const VolumeMagnification base = res.vm;
+  Eigen::VectorXd acc = Eigen::VectorXd::Ones(base.original.T.rows());
+  HexMesh last_mesh = res.mesh;
+  QualityReport last_q = q;
   for (int round = 1; round <= rp.rounds; ++round) {
     if (std::max(q.hausdorff_mesh_to_ref, q.hausdorff_ref_to_mesh) <= rp.target_permille) break;
     if (progress) progress("magnifying where the hex boundary misses the surface");
@@ -107,15 +115,18 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     StageStats ms("magnify by distance" + suffix);
     const auto t0 = std::chrono::steady_clock::now();
     long long hexes = 0, faces = 0;
-    Eigen::VectorXd ts = distance_tet_scale(res.vm, res.mesh, q, input, rp, &hexes, &faces);
+    const Eigen::VectorXd asked = distance_tet_scale(base, last_mesh, last_q, input, rp, &hexes, &faces);
+    const Eigen::VectorXd before = acc;
+    Eigen::VectorXd ts = acc.cwiseProduct(asked).cwiseMin(std::max(rp.total_max_scale, 1.0));
+    grade_tet_field(base.original, rp.sizing.gradation, ts);
     VolumeMagnification vm;
     Status m;
     int retries = 0;
     for (;; ++retries) {
-      m = magnify_by_scale(res.vm.deformed, seg.surface.F, res.vm.surface_vertices, ts, rp.scale_field, vm);
+      m = magnify_by_scale(base.deformed, seg.surface.F, base.surface_vertices, ts, rp.scale_field, vm);
       if (m || vm.intersecting_faces.empty() || retries == rp.intersection_retries) break;
-      for (const int v : vertices_near(vm.intersecting_faces, seg.surface.F, res.vm.original, vertex_tets, 2))
-        for (const int t : vertex_tets[v]) ts[t] = 1;
+      for (const int v : vertices_near(vm.intersecting_faces, seg.surface.F, base.original, vertex_tets, 2))
+        for (const int t : vertex_tets[v]) ts[t] = retries == 0 ? before[t] : 1;
     }
     ms.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ms.add("hexes_over", static_cast<double>(hexes));
@@ -123,19 +134,20 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     ms.add("tets_scaled", static_cast<double>((ts.array() > 1 + 1e-9).count()));
     ms.add("max_scale", ts.maxCoeff());
     ms.add("intersection_retries", retries);
-    ms.add("h_dis_before", q.hausdorff_mesh_to_ref);
+    ms.add("h_dis_before", last_q.hausdorff_mesh_to_ref);
     ++report.rounds;
     if (!m) {
-      ms.warn(m.message() + ": the mesh before stays");
+      ms.warn(m.message() + ": the mesh kept stays");
       st.push_back(ms);
       break;
     }
     st.push_back(ms);
-    vm.original = res.vm.original;
-    vm.rois = res.vm.rois;
+    acc = ts;
+    vm.original = base.original;
+    vm.rois = base.rois;
     PipelineResult next;
     next.vm = std::move(vm);
-    // the core offset and lattice shift of the mesh kept, given up as soon as hexes stay
+    // the core offset and lattice shift of the first mesh, given up as soon as hexes stay
     // inverted in the magnified space: a remeshing that needs another lattice is not worth its
     // time (the elephant's and fandisk's second lattices, 20 s each for nothing; the meshes
     // kept, bear's and bunny00's, came from the first)
@@ -149,7 +161,7 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     for (size_t i = first; i < st.size(); ++i) st[i].name += suffix;
     if (!s) return s;
     if (!next.optimized) {
-      st.back().warn(next.optimized.message() + ": the mesh before stays");
+      st.back().warn(next.optimized.message() + ": the mesh kept stays");
       break;
     }
     QualityReport q2;
@@ -157,17 +169,25 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     if (!(s = measure(next.mesh, q2, q2_seconds))) return s;
     StageStats& last = st.back();
     last.add("h_dis", q2.hausdorff_mesh_to_ref);
+    // a round whose mesh is farther than the one it was measured on ends the rounds (fandisk's
+    // and anchor's first: 14.5 -> 18.2 and 13.2 -> 15.3, whose second rounds failed after 13 and
+    // 21 s of intersection retries); a closer one is measured even if not kept (the knot's
+    // rounds, 8.72 -> 8.35 -> 8.01 -> 7.97, all with averages 0.844 under the first mesh's 0.846)
+    const bool closer = q2.hausdorff_mesh_to_ref < last_q.hausdorff_mesh_to_ref;
+    last_mesh = next.mesh;
+    last_q = q2;
     // issue 5's quality bounds, 0.3 and 0.85, are not given up for the distance
     const bool worse = q2.min_scaled_jacobian < std::min(0.3, q.min_scaled_jacobian) ||
                        q2.avg_scaled_jacobian < std::min(0.85, q.avg_scaled_jacobian);
     if (q2.hausdorff_mesh_to_ref >= q.hausdorff_mesh_to_ref || worse) {
       char why[240];
       std::snprintf(why, sizeof why,
-                    "the remeshed boundary is %.3g per mille from the input (before %.3g), its scaled Jacobian %.3g / %.3g (before %.3g / %.3g): the mesh before stays",
+                    "the remeshed boundary is %.3g per mille from the input (kept %.3g), its scaled Jacobian %.3g / %.3g (kept %.3g / %.3g): the mesh kept stays",
                     q2.hausdorff_mesh_to_ref, q.hausdorff_mesh_to_ref, q2.min_scaled_jacobian, q2.avg_scaled_jacobian,
                     q.min_scaled_jacobian, q.avg_scaled_jacobian);
       last.warn(why);
-      break;
+      if (!closer) break;
+      continue;
     }
     res = std::move(next);
     q = std::move(q2);

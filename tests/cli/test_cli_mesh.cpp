@@ -123,6 +123,19 @@ TEST(CliMesh, TheRemeshingWhereTheBoundaryMissesTheSurfaceIsKeptOnlyWhenCloser) 
   EXPECT_EQ(j1["distance_refinement"]["rounds"].get<int>(), 1);
   EXPECT_EQ(j1["distance_refinement"]["kept"].get<int>(), 0);
   EXPECT_NEAR(j1["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), before, 1e-9);
+  // A second round magnifies the first magnified volume by the first round's factors times
+  // those its mesh asks for (measured: 6.5 -> 5.9, largest factor 2.36 over --refine-max 1.8).
+  const nlohmann::json j2 = mesh("bear_refine2", "--target-hex 7000 --refine-rounds 2");
+  EXPECT_EQ(j2["distance_refinement"]["rounds"].get<int>(), 2);
+  EXPECT_EQ(j2["distance_refinement"]["kept"].get<int>(), 2);
+  EXPECT_LT(j2["distance_refinement"]["hausdorff_after"].get<double>(), after);
+  EXPECT_GE(j2["quality"]["min_scaled_jacobian"].get<double>(), 0.3);
+  EXPECT_GE(j2["quality"]["avg_scaled_jacobian"].get<double>(), 0.85);
+  double second_max = 0;
+  for (const auto& st : j2["stages"])
+    if (st["name"] == "magnify by distance (refined 2)") second_max = st["sizes"]["max_scale"].get<double>();
+  EXPECT_GT(second_max, 1.8) << "the rounds' factors multiply";
+  EXPECT_LE(second_max, 3.0) << "--refine-total-max";
 }
 
 // --pillow (experimental): the plate's hole crease circle, oblique to the grid over most of

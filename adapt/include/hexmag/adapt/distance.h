@@ -26,7 +26,9 @@ namespace hexmag::adapt {
 
 struct DistanceRefineParams {
   double target_permille = 3;  ///< distance aimed at, per mille of the input's diagonal (issue 5's bound)
-  int rounds = 1;              ///< remeshings at most (each on the last one kept)
+  int rounds = 1;              ///< remeshings at most
+  /// The factors of the rounds multiply, at most this (one round: at most sizing.max_scale).
+  double total_max_scale = 3;
   /// The field: the factors graded by 1.15 between face-adjacent tets (max_scale and gradation
   /// are used, not the smoothing), at most 1.8.  bunny00 / bear H_dis at 10,000 hexes (from 18.65
   /// / 12.08): gradation 1.5 12.34 / 6.27, 1.3 11.61 / 6.15, 1.15 9.15 / 5.85, 1.1 10.05 / 6.00;
