@@ -3,11 +3,20 @@
 #include <chrono>
 #include <cstdio>
 #include <optional>
+#include <string>
 
 #include "hexmag/map_back.h"
 #include "hexmag/quality.h"
 
 namespace hexmag {
+namespace {
+
+// The warning of a polycube that failed and gave way to the grid (`where`: on what, or empty).
+std::string polycube_fallback(const std::string& failure, const std::string& where) {
+  return "the polycube extractor failed (" + failure + "): the grid extractor runs instead" + (where.empty() ? "" : ", " + where);
+}
+
+}  // namespace
 
 Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
                     std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
@@ -31,7 +40,7 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   if (st.empty()) st.push_back(StageStats("extract polycube"));
   char band[32];
   std::snprintf(band, sizeof band, "%g", p.surface.band);
-  st.back().warn("the polycube extractor failed (" + failure + "): the grid extractor runs instead, on the magnification with band " + band);
+  st.back().warn(polycube_fallback(failure, std::string("on the magnification with band ") + band));
   PolycubeExtraction failed = std::move(out.polycube);  // its labelling stays in the result
   out = PipelineResult{};
   // its stages are named apart from the polycube's magnification, which ran too
@@ -154,7 +163,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     }
     if (!s) return s;
     if (!p.polycube_falls_back) return Status::error("pipeline: the polycube extractor failed: " + out.polycube_failure);
-    st.back().warn("the polycube extractor failed (" + out.polycube_failure + "): the grid extractor runs instead");
+    st.back().warn(polycube_fallback(out.polycube_failure, ""));
   }
   out.extractor = "grid";
   out.polycube_align = 0;
