@@ -172,7 +172,8 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     // a round whose mesh is farther than the one it was measured on ends the rounds (fandisk's
     // and anchor's first: 14.5 -> 18.2 and 13.2 -> 15.3, whose second rounds failed after 13 and
     // 21 s of intersection retries); a closer one is measured even if not kept (the knot's
-    // rounds, 8.72 -> 8.35 -> 8.01 -> 7.97, all with averages 0.844 under the first mesh's 0.846)
+    // rounds, 8.72 -> 8.35 -> 8.01 -> 7.97, all with averages 0.844 under the first mesh's 0.846;
+    // all at 10,000 hexes, on the working surface, before the fitting surface)
     const bool closer = q2.hausdorff_mesh_to_ref < last_q.hausdorff_mesh_to_ref;
     last_mesh = next.mesh;
     last_q = q2;
