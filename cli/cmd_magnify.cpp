@@ -35,10 +35,10 @@ int cmd_magnify(int argc, char** argv) {
       .option("original", "FILE", "original tet mesh (default: OUTPUT with .original before the extension)")
       .option("surface", "FILE", "deformed surface coloured by segment (.ply or .off)")
       .option("json", "FILE", "report: tets, inverted_tets, self_intersections, rois, stages");
-  declare_magnify_options(args);
+  declare_magnify_options(args, false);  // no hex mesh, no fitting surface
   if (!args.parse(argc, argv, 2)) return 0;
   for (const char* o : {"output", "original", "surface", "json"}) check_output_path(args.str(o));
-  const MagnifyOptions opts = read_magnify_options(args);
+  const MagnifyOptions opts = read_magnify_options(args, false);
   const std::string input = args.pos("INPUT"), output = args.str("output");
   const std::string original = args.has("original") ? args.str("original") : sibling(output, "original");
   for (const std::string& f : {output, original}) {

@@ -44,6 +44,7 @@ int cmd_polycube(int argc, char** argv) {
   lp.compactness = args.number("compactness", 0.0, 1000.0);
   SegmentParams sp;
   sp.target_faces = static_cast<int>(args.integer("faces", 0, 200000));
+  sp.remesh_tolerance_rel = 0;  // no hex mesh, no fitting surface
   std::vector<StageStats> stages;
   TriMesh surf;
   Segmentation seg;

@@ -7,14 +7,15 @@
 
 namespace hexmag::cli {
 
-void declare_segment_options(Args& args) {
-  args.option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000")
-      .option("fit-tolerance", "E",
-              "where the working surface misses the input by more than E per mille of the diagonal, the hex boundary is "
-              "fitted to the input remeshed with edges up to 8 times finer there (bunny00's ear: 11.9 per mille at 8,000 "
-              "faces, 1.4 so; 0: the working surface)",
-              "1")
-      .option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
+void declare_segment_options(Args& args, bool fitting) {
+  args.option("faces", "N", "working resolution in triangles (0 keeps the input)", "8000");
+  if (fitting)
+    args.option("fit-tolerance", "E",
+                "where the working surface misses the input by more than E per mille of the diagonal, the hex boundary is "
+                "fitted to the input remeshed with edges up to 8 times finer there (bunny00's ear: 11.9 per mille at 8,000 "
+                "faces, 1.4 so; 0: the working surface)",
+                "1");
+  args.option("roi", "WHICH", "auto, none, or segment ids ID,ID,...", "auto")
       .option("scale", "ID=F|ID=AxBxC", "scale factor of a segment (repeatable; makes it an ROI)")
       .option("min-scale", "F", "automatic ROI when mean size / segment size >= F", "1.25")
       .option("max-scale", "F", "cap on automatic scale factors, the paper's 2 by default (hexmag mesh bunny00.off: 0.49/0.88 and Hausdorff 24 per mille at 2, 0.46/0.85 and 65 at 4: see bench/README.md)", "2")
@@ -26,11 +27,11 @@ void declare_segment_options(Args& args) {
               "0");
 }
 
-SegmentParams read_segment_options(const Args& args) {
+SegmentParams read_segment_options(const Args& args, bool fitting) {
   SegmentParams p;
   p.target_faces = static_cast<int>(args.integer("faces", 0, 2000000));
   if (p.target_faces > 0 && p.target_faces < 200) throw UsageError("--faces: at least 200 (or 0)");
-  p.remesh_tolerance_rel = args.number("fit-tolerance", 0.0, 1000.0) / 1000;
+  p.remesh_tolerance_rel = fitting ? args.number("fit-tolerance", 0.0, 1000.0) / 1000 : 0.0;
   p.min_scale = args.number("min-scale", 1.0, 100.0);
   p.max_scale = args.number("max-scale", 1.0, 100.0);
   p.merge_ratio = args.number("merge-ratio", 1.0, 100.0);
@@ -39,17 +40,17 @@ SegmentParams read_segment_options(const Args& args) {
   return p;
 }
 
-void declare_magnify_options(Args& args) {
-  declare_segment_options(args);
+void declare_magnify_options(Args& args, bool fitting) {
+  declare_segment_options(args, fitting);
   args.option("band", "F", "free band around an ROI, in widths of its box base (the wider, the gentler the size transition; hexmag mesh --extractor polycube uses 0.5 unless this is given)", "1")
       .option("merge-after", "N", "two ROIs whose surfaces still meet after N factor reductions of both are magnified together, by one similarity (elephant's tusk beside its trunk; -1: never)", "3")
       .option("tet-volume", "F", "max tet volume / bbox diagonal^3 (0: no bound)", "1e-4")
       .option("tet-quality", "F", "TetGen radius-edge bound, >= 1.1 (0: none)", "1.5");
 }
 
-MagnifyOptions read_magnify_options(const Args& args) {
+MagnifyOptions read_magnify_options(const Args& args, bool fitting) {
   MagnifyOptions o;
-  o.segment = read_segment_options(args);
+  o.segment = read_segment_options(args, fitting);
   MagnifyParams& mp = o.surface;
   VolumeParams& vp = o.volume;
   mp.band = args.number("band", 0.0, 10.0);

@@ -13,9 +13,11 @@
 
 namespace hexmag::cli {
 
-/// --faces --roi --scale --min-scale --max-scale --merge-ratio --min-aspect
-void declare_segment_options(Args& args);
-SegmentParams read_segment_options(const Args& args);
+/// --faces --roi --scale --min-scale --max-scale --merge-ratio --min-aspect --min-bulge, and
+/// with `fitting` --fit-tolerance (commands that make no hex mesh have no use for the fitting
+/// surface: without `fitting` it is not made).
+void declare_segment_options(Args& args, bool fitting = true);
+SegmentParams read_segment_options(const Args& args, bool fitting = true);
 
 /// Everything the commands that magnify (magnify, mesh) read: the segment options, then
 /// --band --tet-volume --tet-quality.
@@ -24,8 +26,8 @@ struct MagnifyOptions {
   MagnifyParams surface;
   VolumeParams volume;
 };
-void declare_magnify_options(Args& args);  ///< declares the segment options too
-MagnifyOptions read_magnify_options(const Args& args);
+void declare_magnify_options(Args& args, bool fitting = true);  ///< declares the segment options too
+MagnifyOptions read_magnify_options(const Args& args, bool fitting = true);
 
 /// Read and check the surface, then segment it (no ROIs selected); a record per step is
 /// appended to stages.  Errors name the input.
