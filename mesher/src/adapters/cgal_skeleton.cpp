@@ -53,37 +53,35 @@ Status isotropic_remesh(const TriMesh& in, double edge_length, double feature_an
   try {
     auto ecm = m.add_property_map<Mesh::Edge_index, bool>("e:is_constrained", false).first;
     PMP::detect_sharp_edges(m, feature_angle_deg, ecm);
-    // faces of to_surface_mesh come in the input's order; the faces a patch's remeshing makes
-    // get level 0, and those of later patches are left alone
-    auto lv = m.add_property_map<Mesh::Face_index, int>("f:level", 0).first;
-    auto same = m.add_property_map<Mesh::Face_index, int>("f:patch", 0).first;
-    int top = 0;
-    if (!level.empty()) {
-      int f = 0;
+    const auto np = CGAL::parameters::number_of_iterations(iterations)
+                        .edge_is_constrained_map(ecm)
+                        .protect_constraints(false)
+                        .relax_constraints(false);
+    if (level.empty()) {
+      PMP::isotropic_remeshing(faces(m), edge_length, m, np);
+    } else {
+      // Faces of to_surface_mesh come in the input's order.  Each level's faces are remeshed as
+      // one patch, coarsest first; the faces a patch's remeshing makes get level 0, never a later one.
+      // One patch id for every face, ours: the ids CGAL 5.5 computes cover only the range's
+      // faces, and its normal check then asks for a face outside it (std::map::at threw on the
+      // sphere with cylinder, where a crease meets the border of the range).
+      auto lv = m.add_property_map<Mesh::Face_index, int>("f:level", 0).first;
+      auto same = m.add_property_map<Mesh::Face_index, int>("f:patch", 0).first;
+      int f = 0, top = 0;
       for (auto fd : m.faces()) {
         lv[fd] = level[f++];
         top = std::max(top, lv[fd]);
       }
-    }
-    for (int k = 0; k <= top; ++k) {
-      std::vector<Mesh::Face_index> patch;
-      for (auto fd : m.faces())
-        if (lv[fd] == k) patch.push_back(fd);
-      if (patch.empty()) continue;
-      // By levels, one patch id for every face, ours: the ids CGAL 5.5 computes cover only the
-      // range's faces, and its normal check then asks for a face outside it (std::map::at threw
-      // on the sphere with cylinder, where a crease meets the border of the range).
-      const auto np = CGAL::parameters::number_of_iterations(iterations)
-                          .edge_is_constrained_map(ecm)
-                          .protect_constraints(false)
-                          .relax_constraints(false);
-      if (level.empty())
-        PMP::isotropic_remeshing(patch, edge_length, m, np);
-      else
+      for (int k = 0; k <= top; ++k) {
+        std::vector<Mesh::Face_index> patch;
+        for (auto fd : m.faces())
+          if (lv[fd] == k) patch.push_back(fd);
+        if (patch.empty()) continue;
         PMP::isotropic_remeshing(patch, edge_length / std::pow(2.0, k), m, np.face_patch_map(same));
-      for (auto fd : m.faces())
-        if (lv[fd] == k) lv[fd] = -1;  // done
-      m.collect_garbage();  // no later face reuses a removed one's level
+        for (auto fd : m.faces())
+          if (lv[fd] == k) lv[fd] = -1;  // done
+        m.collect_garbage();  // no later face reuses a removed one's level
+      }
     }
     m.collect_garbage();
   } catch (const std::exception& e) {
