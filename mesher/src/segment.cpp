@@ -216,18 +216,19 @@ Status segment_surface(const TriMesh& surf, const SegmentParams& p, Segmentation
     const double spacing = std::min(0.25 * edge, 2e-3 * diag), tol = p.remesh_tolerance_rel * diag;
     std::vector<int> level(surf.F.rows(), 0);
     const TriMesh* current = &out.surface;
-    for (int pass = 0; pass < p.remesh_max_level; ++pass) {
+    // each pass measures the surface made last, then refines where it misses
+    for (int pass = 0;; ++pass) {
       std::vector<double> far;
       const double miss = hausdorff_distance(surf, *current, spacing, nullptr, &far).first;
       if (pass == 0) remesh_miss_before = miss / diag;
       remesh_miss = miss / diag;
-      if (miss <= tol || !refine_levels(surf, far, tol, edge, p.remesh_max_level, level)) break;
+      if (pass == p.remesh_max_level || miss <= tol || !refine_levels(surf, far, tol, edge, p.remesh_max_level, level))
+        break;
       Status s = cgal::isotropic_remesh(surf, edge, p.feature_angle_deg, p.remesh_iterations, out.fit_surface, level);
       if (!s) return Status::error("segmentation: the fitting surface: " + s.message());
       current = &out.fit_surface;
       ++remesh_passes;
       remesh_level = *std::max_element(level.begin(), level.end());
-      if (pass + 1 == p.remesh_max_level) remesh_miss = hausdorff_distance(surf, *current, spacing).first / diag;
     }
     // no closer (the miss on a crease, which the levels do not move): no fitting surface
     if (remesh_passes > 0 && remesh_miss >= remesh_miss_before) {
