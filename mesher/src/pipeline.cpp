@@ -71,7 +71,8 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
   // Optimize the uniform mesh in the magnified space, map it back and optimize it there.
   // @return false when a hex stayed inverted in the magnified space and `may_give_up` let the
   // caller try another mesh at once (nothing is mapped back then)
-  auto finish = [&](const char* what, bool may_give_up, const OptimizeParams& op) {
+  // `fitting`: the original-space optimizer slides on the fitting surface (else the working one)
+  auto finish = [&](const char* what, bool may_give_up, const OptimizeParams& op, bool fitting) {
     say("optimizing in the magnified space");
     StageStats o1("optimize magnified");
     OptimizeReport r1;
@@ -110,7 +111,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     say("optimizing");
     StageStats o2("optimize");
     // (patch labels number the working surface's faces: with them, the working surface)
-    const TriMesh& surface = out.grid.labels.empty() ? seg.fitting_surface() : seg.surface;
+    const TriMesh& surface = fitting && out.grid.labels.empty() ? seg.fitting_surface() : seg.surface;
     out.optimized = optimize_hex(surface, out.grid.on_surface, out.grid.feature, out.grid.labels, op, out.mesh, nullptr, &o2);
     if (!out.optimized && may_give_up) o2.warn(out.optimized.message() + " with " + what);
     st.push_back(o2);
@@ -135,7 +136,12 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
       out.grid = out.polycube.hex;
       st.push_back(ex);
       out.polycube_align = pp.align.rounds;
-      if (finish("the polycube", true, p.polycube_optimize) && s && out.optimized) return true;
+      // The polycube's mesh slides on the working surface: on the fitting surface the magnified
+      // bear fell from 0.333 to 0.145 and the unmagnified one went from 25.7 to 47.2 per mille
+      // (session 27).  Remeshed finer, the fitting surface has none of the creases along which
+      // the working surface keeps 26 of the magnified bear's boundary vertices; the fitting pull
+      // is not the cause (the same meshes with fit_weight 0).
+      if (finish("the polycube", true, p.polycube_optimize, false) && s && out.optimized) return true;
       if (s) out.polycube_failure = out.optimized.message();
       return false;
     };
@@ -198,7 +204,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     char what[160];
     std::snprintf(what, sizeof what, "core offset %g and lattice shift %g: trying %s", gp.core_offset, gp.shift,
                   last_shift ? "a thicker padding" : "a shifted lattice");
-    if (!finish(what, (!last || p.grid_give_up_last) && !kept, p.optimize)) continue;
+    if (!finish(what, (!last || p.grid_give_up_last) && !kept, p.optimize, true)) continue;
     if (!s) return s;
     if (!out.optimized) {
       if (kept) break;  // restored below

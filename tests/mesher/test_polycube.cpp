@@ -497,3 +497,49 @@ TEST(ExtractPolycube, GuardedSlidingRaisesTheSpheresWorstPaddingHexes) {
       EXPECT_NEAR(m.V.row(v).norm(), 1.0, 0.01) << "vertex " << v;
     }
 }
+
+TEST(PipelinePolycube, ItsMeshSlidesOnTheWorkingSurfaceNotTheFittingOne) {
+  // With a fitting surface, the grid's mesh is optimized on it in the original space, the
+  // polycube's on the working surface (on the fitting surface the magnified bear fell from 0.333
+  // to 0.145, bench/README.md, session 27).  Here the fitting surface is the working surface
+  // offset by 0.001 (the radii are 1 and 0.3), so each boundary vertex tells which surface it
+  // was kept on.  The cylinder is magnified, so the optimizer in the original space has work to
+  // do and keeps its result (unmagnified, it found nothing to better and handed back its input;
+  // so does the library's grid optimizer here, whose worst-hex search is off by default).
+  Segmentation seg;
+  SegmentParams sp;
+  sp.target_faces = 3000;
+  ASSERT_TRUE(segment_surface(sphere_with_cylinder(1, 0.3, 1, 48), sp, seg).ok());
+  ASSERT_TRUE(select_rois("auto", {}, sp, seg).ok());
+  // the fitting surface: each vertex moved 0.001 along its (area-weighted) normal
+  seg.fit_surface = seg.surface;
+  Eigen::MatrixX3d normal = Eigen::MatrixX3d::Zero(seg.surface.V.rows(), 3);
+  for (Eigen::Index f = 0; f < seg.surface.F.rows(); ++f) {
+    const Eigen::Vector3d a = seg.surface.V.row(seg.surface.F(f, 0)), b = seg.surface.V.row(seg.surface.F(f, 1)),
+                          c = seg.surface.V.row(seg.surface.F(f, 2));
+    for (int k = 0; k < 3; ++k) normal.row(seg.surface.F(f, k)) += (b - a).cross(c - a).transpose();
+  }
+  seg.fit_surface.V += 0.001 * normal.rowwise().normalized();
+  const TriangleTree working(seg.surface.V, seg.surface.F), fitting(seg.fit_surface.V, seg.fit_surface.F);
+  PipelineParams p;
+  p.extractor = "polycube";
+  p.grid.target_hexes = 2000;
+  PipelineResult out;
+  const Status s = run_pipeline(seg, p, out);
+  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_TRUE(out.optimized.ok()) << out.optimized.message();
+  ASSERT_EQ(out.extractor, "polycube");
+  long long on = 0, near_working = 0, near_fitting = 0;
+  for (Eigen::Index v = 0; v < out.mesh.V.rows(); ++v)
+    if (out.grid.on_surface[v]) {
+      const Eigen::Vector3d x = out.mesh.V.row(v).transpose();
+      ++on;
+      near_working += working.squared_distance(x) < 2.5e-4 * 2.5e-4;
+      near_fitting += fitting.squared_distance(x) < 2.5e-4 * 2.5e-4;
+    }
+  ASSERT_GT(on, 500);
+  // (a few vertices at the cap's rim, where the offset surface is nearer, may count for both;
+  // sliding on the fitting surface, none lay near the working one)
+  EXPECT_GT(near_working, 0.95 * on);
+  EXPECT_LT(near_fitting, 0.05 * on);
+}

@@ -106,7 +106,8 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& params, Pipel
 /// Steps 4-6 on a magnification made elsewhere (e.g. by a sizing field, magnify_by_scale):
 /// out.vm is taken as given; seg.surface is the original working surface, whose vertices are
 /// the first vm.surface_vertices of the tet meshes and whose triangles bound them.  In the
-/// original space the hex boundary slides on seg.fitting_surface().
+/// original space the grid's hex boundary slides on seg.fitting_surface(), the polycube's on
+/// seg.surface.
 Status run_pipeline_on(const Segmentation& seg, const PipelineParams& params, PipelineResult& out,
                        std::vector<StageStats>* stages = nullptr,
                        const std::function<void(const char*)>& progress = {});
