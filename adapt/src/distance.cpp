@@ -190,6 +190,9 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
       if (!closer) break;
       continue;
     }
+    // the remeshing is the grid's: why a polycube asked for failed stays in the result
+    next.polycube_failure = std::move(res.polycube_failure);
+    next.polycube = std::move(res.polycube);
     res = std::move(next);
     q = std::move(q2);
     report.quality_seconds = q2_seconds;

@@ -136,6 +136,15 @@ TEST(CliMesh, TheRemeshingWhereTheBoundaryMissesTheSurfaceIsKeptOnlyWhenCloser) 
     if (st["name"] == "magnify by distance (refined 2)") second_max = st["sizes"]["max_scale"].get<double>();
   EXPECT_GT(second_max, 1.8) << "the rounds' factors multiply";
   EXPECT_LE(second_max, 3.0) << "--refine-total-max";
+  // A failed polycube (as in AFailedPolycubeFallsBackToTheGridAndSaysWhy) leaves the grid's
+  // mesh, whose remeshing is kept as above; the report still says why the polycube failed (it
+  // lost that when the remeshing was kept).
+  const nlohmann::json jp = mesh("bear_refine_pc", "--target-hex 7000 --extractor polycube --polycube-compactness 0");
+  EXPECT_EQ(jp["extractor"].get<std::string>(), "grid");
+  EXPECT_EQ(jp["distance_refinement"]["kept"].get<int>(), 1);
+  EXPECT_NEAR(jp["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), after, 1e-9) << "the grid's mesh";
+  EXPECT_NE(jp["polycube_failure"].get<std::string>().find("polycube deformation"), std::string::npos)
+      << jp["polycube_failure"].get<std::string>();
 }
 
 // --pillow (experimental): the plate's hole crease circle, oblique to the grid over most of
