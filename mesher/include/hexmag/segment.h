@@ -153,11 +153,11 @@ struct ThinRoiParams {
   double elements_across = 3;
   double min_factor = 1.25;
   double max_scale = 2;  ///< as SegmentParams::max_scale
-  /// Smaller clusters are no ROI.  At 0.002, bunny00's paws (0.6 and 0.45% of the area, pressed
+  /// Smaller clusters are no ROI.  At 0.002, bunny00's paws (0.54 and 0.38% of the area, pressed
   /// against the chin, so their magnification is cut back to 1.16-1.24) and fandisk's three
-  /// (1.3, 0.3 and 0.3%) were taken, and bunny00's Hausdorff distance rose from 10.1 to 30.7 per
+  /// (0.98, 0.21 and 0.21%) were taken, and bunny00's Hausdorff distance rose from 10.1 to 30.7 per
   /// mille.  At 0.02, of the six public models' parts, only the elephant's tail and a tube near
-  /// (0.10, 0.04, -0.07) are taken, 7.7 and 7.6% of its area (bench/README.md, session 27).
+  /// (0.10, 0.04, -0.07) are taken, 8.2 and 8.1% of its area (bench/README.md, session 27).
   double min_area_fraction = 0.02;
   int max_rois = 8;
 };
