@@ -260,6 +260,24 @@ TEST(CliMesh, PolycubeMeshOfTheSphereWithCylinderIsSimpleAndFitsTheSurface) {
   EXPECT_EQ(test::read_file(again), test::read_file(test::tmp_path("swc_polycube.vtu")));
 }
 
+TEST(CliMesh, TheMagnifiedBearsPolycubeMeshMeetsIssue8) {
+  // bench/table1's bear_auto row at its 10,000 hexes (36 s there): 0.333 / 0.902 with 147
+  // base-complex components.  Sliding on the fitting surface it fell to 0.145 unnoticed for a
+  // session (bench/README.md, session 27); at 5,000 hexes its polycube fails, so this runs at
+  // the table's size.
+  const std::string out = test::tmp_path("bear_pc_auto.vtu");
+  const CliRun c = run("mesh " + model("bear") + " --extractor polycube -o " + out);
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(test::tmp_path("bear_pc_auto.report.json"));
+  ASSERT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  EXPECT_FALSE(j["rois"].empty()) << "magnified";
+  const auto& q = j["quality"];
+  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
+  EXPECT_GE(q["min_scaled_jacobian"].get<double>(), 0.2);  // issue 8's bounds
+  EXPECT_GE(q["avg_scaled_jacobian"].get<double>(), 0.85);
+  EXPECT_LT(q["base_complex_components"].get<long long>(), 500);
+}
+
 TEST(CliMesh, TheSecondPolycubeIsKeptOnlyWhenItsMeshIsBetter) {
   // Asked to retry under 0.99, the pipeline makes the sphere with cylinder's polycube twice,
   // the second after alignment rounds, and keeps the mesh of the greater least scaled Jacobian.
