@@ -80,6 +80,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("polycube-compactness", "F",
               "with --extractor polycube: cost of chart boundaries against normal misfit in the labelling's graph cut (bunny00 --roi none: 4 tets left inverted by the deformation at 0.7, 7 at 1; see bench/README.md)",
               "1")
+      .option("polycube-max-inverted", "F",
+              "with --extractor polycube: fraction of the tets the polycube may keep inverted, as local folds whose hexes are untangled in the magnified space (the mesh is checked all the same; the magnified bunny00 keeps 17 of 22,622 and meshes at 0.306 / 0.888; see bench/README.md) (0: none)",
+              "0.001")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
@@ -125,11 +128,12 @@ int cmd_mesh(int argc, char** argv) {
   if (args.has("polycube") && extractor != "polycube") throw UsageError("--polycube needs --extractor polycube");
   const double polycube_padding = args.number("polycube-padding", 0.0, 0.49);
   const double polycube_compactness = args.number("polycube-compactness", 0.0, 1000.0);
+  const double polycube_max_inverted = args.number("polycube-max-inverted", 0.0, 0.1);
   const int polycube_align = static_cast<int>(args.integer("polycube-align", 0, 100));
   if (polycube_align > 0 && extractor != "polycube") throw UsageError("--polycube-align needs --extractor polycube");
   const int polycube_retry_align = static_cast<int>(args.integer("polycube-retry-align", 0, 100));
   const double polycube_retry_below = args.number("polycube-retry-below", -1.0, 1.0);
-  for (const char* o : {"polycube-retry-align", "polycube-retry-below"})
+  for (const char* o : {"polycube-retry-align", "polycube-retry-below", "polycube-max-inverted"})
     if (args.has(o) && extractor != "polycube") throw UsageError(std::string("--") + o + " needs --extractor polycube");
   adapt::DistanceRefineParams rp;
   rp.target_permille = args.number("refine-distance", 0.0, 1000.0);
@@ -196,6 +200,7 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube.principal_axes = gp.principal_axes;
   pp.polycube.padding = polycube_padding;
   pp.polycube.label.compactness = polycube_compactness;
+  pp.polycube.max_inverted_fraction = polycube_max_inverted;
   pp.polycube.align.rounds = polycube_align;
   pp.polycube_retry_align = polycube_retry_align;
   pp.polycube_retry_below = polycube_retry_below;

@@ -170,6 +170,7 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
       stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       stats->add("charts", static_cast<double>(out.labeling.chart_label.size()));
       stats->add("planes", static_cast<double>(out.map.plane_offset.size()));
+      stats->add("tets", static_cast<double>(out.map.volume.T.rows()));
       stats->add("h", out.h);
       stats->add("lattice_hexes", static_cast<double>(out.lattice_hexes));
       stats->add("padding_hexes", static_cast<double>(out.padding_hexes));
@@ -197,7 +198,10 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   s = deform_to_polycube(tets, surface.F, out.labeling, p.deform, out.map, &def, align ? &aligned : nullptr);
   if (stats)
     for (const auto& [key, value] : def.figures) stats->add("deform_" + key, value);
-  if (!s) {
+  // the tets a polycube may keep inverted (a few local folds, untangled in the hex mesh)
+  const long long tolerated = static_cast<long long>(p.max_inverted_fraction * static_cast<double>(out.map.volume.T.rows()));
+  const bool folds_only = out.map.polycube.V.rows() > 0 && out.map.inverted_tets > 0 && out.map.inverted_tets <= tolerated;
+  if (!s && !folds_only) {
     if (out.map.polycube.V.rows() > 0)
       return finish(Status::error("polycube extractor: " + s.message() + ", " +
                                   charts_at_inverted(out.map, out.map.polycube.V, out.labeling)));
@@ -218,17 +222,26 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   // the target count, a few spacings around it are tried in turn.
   const double h0 = p.h > 0 ? p.h : spacing_for(volume, area, p.target_hexes);
   const std::vector<double> factors = p.h > 0 ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.96, 1.04, 0.92, 1.08};
+  // The first spacing that leaves no more tets inverted than tolerated is taken (each try
+  // costs about 15 s on the magnified bunny00, whose first leaves 17 and the other four no
+  // fewer); when none does, the one that leaves the fewest, for the error.
   std::vector<double> offset;
-  long long inverted = 0;
+  long long inverted = -1;
   int attempts = 0;
   for (const double factor : factors) {
-    out.h = h0 * factor;
     ++attempts;
-    const std::vector<long long> q = quantize_planes(out.map, out.h);
-    offset.resize(q.size());
-    for (size_t g = 0; g < q.size(); ++g) offset[g] = static_cast<double>(q[g]) * out.h;
-    X = out.map.polycube.V;
-    if ((inverted = snap_to_polycube(out.map, reference.V, offset, p.deform.untangle, true, X)) == 0) break;
+    const std::vector<long long> q = quantize_planes(out.map, h0 * factor);
+    std::vector<double> o(q.size());
+    for (size_t g = 0; g < q.size(); ++g) o[g] = static_cast<double>(q[g]) * h0 * factor;
+    Eigen::MatrixX3d Y = out.map.polycube.V;
+    const long long inv = snap_to_polycube(out.map, reference.V, o, p.deform.untangle, true, Y);
+    if (inverted < 0 || inv < inverted) {
+      inverted = inv;
+      out.h = h0 * factor;
+      offset = std::move(o);
+      X = std::move(Y);
+    }
+    if (inverted <= tolerated) break;
   }
   const double h = out.h;
   if (stats) stats->add("quantize_attempts", attempts);
@@ -236,12 +249,17 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   for (size_t c = 0; c < out.map.chart_offset.size(); ++c) out.map.chart_offset[c] = out.map.plane_offset[out.map.chart_plane[c]];
   out.map.polycube.V = X;
   out.map.inverted_tets = inverted;
+  out.inverted_tets = inverted;
   if (stats) stats->add("quantized_inverted_tets", static_cast<double>(inverted));
-  if (inverted > 0)
+  if (inverted > tolerated)
     return finish(Status::error("polycube extractor: " + std::to_string(inverted) +
                                 " tets stay inverted after the planes were moved to multiples of h = " + std::to_string(h) +
-                                (attempts > 1 ? " (the last of " + std::to_string(attempts) + " spacings tried)" : std::string()) + ", " +
+                                (attempts > 1 ? " (the best of " + std::to_string(attempts) + " spacings tried)" : std::string()) + ", " +
                                 charts_at_inverted(out.map, X, out.labeling)));
+  if (inverted > 0 && stats)
+    stats->warn(std::to_string(inverted) + " of " + std::to_string(out.map.volume.T.rows()) + " tets stay inverted in the polycube, " +
+                charts_at_inverted(out.map, X, out.labeling) +
+                ": within the fraction tolerated, the hexes through them are untangled in the magnified space");
   // 3. the lattice cells inside the polycube (its boundary lies on lattice planes, so a cell is
   // inside or outside as a whole: its centre decides)
   std::array<long long, 3> lo{}, n{};

@@ -16,6 +16,32 @@ using test::model;
 using test::read_json;
 using test::run;
 
+namespace {
+
+// `hexmag mesh INPUT -o <tmp>/NAME.vtu OPTIONS`, which must exit 0; its report (empty when the
+// run failed).  `c`: nullptr, or the run, for its output.
+nlohmann::json mesh_report(const std::string& name, const std::string& input, const std::string& options, CliRun* c = nullptr) {
+  const CliRun r = run("mesh " + input + " " + options + " -o " + test::tmp_path(name + ".vtu"));
+  EXPECT_EQ(r.code, 0) << r.err;
+  if (c) *c = r;
+  return r.code == 0 ? read_json(test::tmp_path(name + ".report.json")) : nlohmann::json::object();
+}
+
+// Issue 8's bounds on a mesh the polycube made: no hex inverted, least and average scaled
+// Jacobian at least 0.2 and 0.85, fewer base-complex components than `components`.
+void expect_issue8_polycube_mesh(const nlohmann::json& j, long long components) {
+  ASSERT_TRUE(j.contains("quality"));
+  ASSERT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  EXPECT_TRUE(j["success"].get<bool>());
+  const auto& q = j["quality"];
+  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
+  EXPECT_GE(q["min_scaled_jacobian"].get<double>(), 0.2);
+  EXPECT_GE(q["avg_scaled_jacobian"].get<double>(), 0.85);
+  EXPECT_LT(q["base_complex_components"].get<long long>(), components);
+}
+
+}  // namespace
+
 TEST(CliMesh, BearIsValidAndItsRoisHoldSmallerHexes) {
   const std::string out = test::tmp_path("bear_mesh.vtu"), rep = test::tmp_path("bear_mesh.report.json");
   const CliRun c = run("mesh " + model("bear") + " -o " + out + " --target-hex 3000");
@@ -265,17 +291,31 @@ TEST(CliMesh, TheMagnifiedBearsPolycubeMeshMeetsIssue8) {
   // base-complex components.  Sliding on the fitting surface it fell to 0.145 unnoticed for a
   // session (bench/README.md, session 27); at 5,000 hexes its polycube fails, so this runs at
   // the table's size.
-  const std::string out = test::tmp_path("bear_pc_auto.vtu");
-  const CliRun c = run("mesh " + model("bear") + " --extractor polycube -o " + out);
-  ASSERT_EQ(c.code, 0) << c.err;
-  const nlohmann::json j = read_json(test::tmp_path("bear_pc_auto.report.json"));
-  ASSERT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  const nlohmann::json j = mesh_report("bear_pc_auto", model("bear"), "--extractor polycube");
+  expect_issue8_polycube_mesh(j, 500);
   EXPECT_FALSE(j["rois"].empty()) << "magnified";
-  const auto& q = j["quality"];
-  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
-  EXPECT_GE(q["min_scaled_jacobian"].get<double>(), 0.2);  // issue 8's bounds
-  EXPECT_GE(q["avg_scaled_jacobian"].get<double>(), 0.85);
-  EXPECT_LT(q["base_complex_components"].get<long long>(), 500);
+}
+
+TEST(CliMesh, TheMagnifiedBunny00sPolycubeKeepsAFewFoldsAndMeetsIssue8) {
+  // bench/table1's bunny00_auto row (about 70 s).  The deformation leaves 10 of the 24,722 tets
+  // inverted, the quantization 17 (the four other spacings no fewer); within
+  // --polycube-max-inverted (0.001 of the tets) they are kept as folds.  The hexes through them
+  // come out folded in the magnified space and are untangled there: 10,802 hexes, 0.306 /
+  // 0.888, 60 base-complex components (the grid's mesh: 10,057).  Before, the polycube failed
+  // and the grid ran instead.
+  CliRun c{};
+  const nlohmann::json j = mesh_report("bunny_pc_auto", model("bunny00"), "--extractor polycube", &c);
+  expect_issue8_polycube_mesh(j, 2 * 77);  // within 2x of the paper's bunny
+  EXPECT_FALSE(j["rois"].empty()) << "magnified";
+  double folds = -1, tets = 0;
+  for (const auto& st : j["stages"])
+    if (st["name"] == "extract polycube") {
+      folds = st["sizes"]["quantized_inverted_tets"].get<double>();
+      tets = st["sizes"]["tets"].get<double>();
+    }
+  EXPECT_GT(folds, 0) << "the case this test is for: a polycube with a few inverted tets";
+  EXPECT_LE(folds, 0.001 * tets) << "within the fraction";
+  EXPECT_NE(c.out.find("tets stay inverted in the polycube"), std::string::npos) << c.out;
 }
 
 TEST(CliMesh, TheSecondPolycubeIsKeptOnlyWhenItsMeshIsBetter) {
@@ -361,16 +401,7 @@ TEST(CliMeshSlow, Bunny00ThroughThePolycubeWithoutMagnification) {
   // mesh is kept: 10,336 hexes, 0.232 / 0.879, 62 components (the grid's: 11,358).  The
   // Hausdorff distance is about 73 per mille, since the unmagnified ears are thinner than the
   // elements and the polycube squeezes them.
-  const std::string out = test::tmp_path("bunny_pc.vtu");
-  const CliRun c = run("mesh " + model("bunny00") + " --extractor polycube --roi none -o " + out);
-  ASSERT_EQ(c.code, 0) << c.err;
-  const nlohmann::json j = read_json(test::tmp_path("bunny_pc.report.json"));
-  EXPECT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  const nlohmann::json j = mesh_report("bunny_pc", model("bunny00"), "--extractor polycube --roi none");
+  expect_issue8_polycube_mesh(j, 100);
   EXPECT_EQ(j["polycube_align_rounds"].get<int>(), 6);
-  EXPECT_TRUE(j["success"].get<bool>());
-  const auto& q = j["quality"];
-  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
-  EXPECT_GT(q["min_scaled_jacobian"].get<double>(), 0.2);  // issue 8's bound
-  EXPECT_GT(q["avg_scaled_jacobian"].get<double>(), 0.85);
-  EXPECT_LT(q["base_complex_components"].get<long long>(), 100);
 }

@@ -39,6 +39,14 @@ struct PolycubeParams {
   double unpadded_sharp_fraction = 0.9;
   double crease_angle_deg = kCreaseAngleDeg;  ///< dihedral angle over which a surface edge is a crease
   bool principal_axes = true;      ///< label in the volume's principal axes (false: x, y, z)
+  /// Tets the deformation (and the quantization) may leave inverted, as a fraction of the
+  /// polycube's tets.  They are local folds of the map: the lattice hexes through them come out
+  /// folded in the volume, where the pipeline untangles them with the rest of the mesh and
+  /// checks it, falling back to the grid when a hex stays inverted.  The magnified bunny00's
+  /// deformation leaves 10 of 22,622 tets inverted (17 after the quantization), and its mesh
+  /// untangles to 0.306 / 0.888 with 60 base-complex components (bench/README.md, session 28).
+  /// 0: a polycube with an inverted tet is an error.
+  double max_inverted_fraction = 1e-3;
   /// The interior's untangling and smoothing after the map, the boundary held.
   UntangleOptions interior = shape_options(UntangleOptions{}.theta, 8, 100);
 };
@@ -48,14 +56,17 @@ struct PolycubeExtraction {
   PolycubeLabeling labeling; ///< of the surface's triangles
   PolycubeMap map;           ///< the tets in the quantized polycube (frame coordinates)
   double h = 0;              ///< the lattice spacing in the polycube
+  long long inverted_tets = 0;  ///< tets left inverted in the quantized polycube (within max_inverted_fraction)
   long long lattice_hexes = 0, padding_hexes = 0;
   std::vector<char> chart_padded;  ///< per chart: it got a padding layer
 };
 
 /// Hex mesh of the volume of `tets`, whose first surface.V.rows() vertices are the surface's.
 /// @return error naming the step that failed: the labelling (what is left invalid), the
-///         deformation (the charts around the inverted tets), the quantization, an overlap or
-///         a self-touching polycube; `out` then holds what was built up to that step
+///         deformation or the quantization (more tets inverted than max_inverted_fraction, and
+///         the charts around them), an overlap or a self-touching polycube; `out` then holds
+///         what was built up to that step.  Inverted tets within the fraction give a warning
+///         in `stats` naming their charts.
 Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& params,
                         PolycubeExtraction& out, StageStats* stats = nullptr);
 
