@@ -244,9 +244,10 @@ int cmd_mesh(int argc, char** argv) {
 
   std::printf("%s: %lld hexes, %lld vertices, min/avg scaled Jacobian %.3f / %.3f, %lld inverted\n", input.c_str(), q.hex_count,
               q.vertex_count, q.min_scaled_jacobian, q.avg_scaled_jacobian, q.inverted_count);
-  std::printf("  singular edges %lld (interior %lld, boundary %lld), base-complex components %lld, Hausdorff %.3f per mille\n",
+  std::printf("  singular edges %lld (interior %lld, boundary %lld), base-complex components %lld, Hausdorff %.3f per mille "
+              "(mesh to input %.3f, input to mesh %.3f), volume %.4f of the input's\n",
               q.singular_edges_interior + q.singular_edges_boundary, q.singular_edges_interior, q.singular_edges_boundary,
-              q.base_complex_components, q.hausdorff_permille);
+              q.base_complex_components, q.hausdorff_permille, q.hausdorff_mesh_to_ref, q.hausdorff_ref_to_mesh, q.volume_ratio);
   std::printf("  least scaled Jacobian at hex %lld, centre (%.4g, %.4g, %.4g)\n", q.worst_hex, q.worst_hex_at[0],
               q.worst_hex_at[1], q.worst_hex_at[2]);
   if (!vm.rois.empty()) std::printf("%s", format_roi_table(vm).c_str());

@@ -37,6 +37,8 @@ nlohmann::json to_json(const QualityReport& r) {
     j["hausdorff_mesh_to_ref_at"] = {r.hausdorff_mesh_to_ref_at[0], r.hausdorff_mesh_to_ref_at[1], r.hausdorff_mesh_to_ref_at[2]};
     j["hausdorff_ref_to_mesh_at"] = {r.hausdorff_ref_to_mesh_at[0], r.hausdorff_ref_to_mesh_at[1], r.hausdorff_ref_to_mesh_at[2]};
     j["hexes_off_surface"] = r.hexes_off_surface;
+    j["reference_volume"] = r.reference_volume;
+    j["volume_ratio"] = r.volume_ratio;
   }
   return j;
 }

@@ -331,6 +331,15 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     r.hausdorff_mesh_to_ref = 1000.0 * m2r / diag;
     r.hausdorff_ref_to_mesh = 1000.0 * r2m / diag;
     r.hausdorff_permille = std::max(r.hausdorff_mesh_to_ref, r.hausdorff_ref_to_mesh);
+    // the enclosed volume by the divergence theorem (either orientation)
+    double enclosed = 0;
+    for (Eigen::Index f = 0; f < reference->F.rows(); ++f) {
+      const Eigen::Vector3d a = reference->V.row(reference->F(f, 0)), b = reference->V.row(reference->F(f, 1)),
+                            c = reference->V.row(reference->F(f, 2));
+      enclosed += a.dot(b.cross(c)) / 6;
+    }
+    r.reference_volume = std::abs(enclosed);
+    r.volume_ratio = r.reference_volume > 0 ? r.volume / r.reference_volume : 0;
   }
   return {};
 }
@@ -368,7 +377,10 @@ std::string format_quality_table(const QualityReport& r) {
   line("singular curves", std::to_string(r.singular_curves));
   line("base-complex components", std::to_string(r.base_complex_components));
   if (r.nonmanifold_faces > 0) line("non-manifold faces", std::to_string(r.nonmanifold_faces));
-  line("volume", num(r.volume, "%.6g"));
+  line("volume", num(r.volume, "%.6g") + (r.has_hausdorff && r.reference_volume > 0
+                                               ? "  (" + num(r.volume_ratio, "%.4f") + " of the reference's " +
+                                                     num(r.reference_volume, "%.6g") + ")"
+                                               : std::string()));
   line("edge length min / avg / max",
        num(r.edge_min, "%.4g") + " / " + num(r.edge_avg, "%.4g") + " / " + num(r.edge_max, "%.4g"));
   if (r.has_hausdorff)

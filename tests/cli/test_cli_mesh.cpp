@@ -51,6 +51,9 @@ TEST(CliMesh, BearIsValidAndItsRoisHoldSmallerHexes) {
   EXPECT_EQ(j["quality"]["inverted_count"].get<long long>(), 0);
   EXPECT_GT(j["quality"]["min_scaled_jacobian"].get<double>(), 0.0);
   EXPECT_NEAR(j["quality"]["hex_count"].get<double>(), 3000.0, 0.05 * 3000);
+  // it fills the input: no hexes over one another, little of the volume missing (0.975)
+  EXPECT_GT(j["quality"]["volume_ratio"].get<double>(), 0.95);
+  EXPECT_LT(j["quality"]["volume_ratio"].get<double>(), 1.005);
   // the written mesh is the reported one
   HexMesh m;
   MeshData data;

@@ -280,6 +280,25 @@ TEST(Hausdorff, HexGridBoundaryFitsItsBox) {
   EXPECT_NEAR(s.hausdorff_permille, 1000 * 0.02 / std::sqrt(1.5 * 1.5 + 1 + 4), 1e-9);
 }
 
+// The volume the reference encloses, and the mesh's share of it: 1 for a grid filling its box,
+// 1.1 for one 10% taller, 0.5 against a box twice as wide, whichever way the box's triangles turn.
+TEST(QualityReport, VolumeRatioToTheReference) {
+  const HexMesh g = test::grid(3, 2, 4, 1.5, 1.0, 2.0);
+  const TriMesh box = test::box_surface(1.5, 1.0, 2.0);
+  const QualityReport r = report(g, &box);
+  EXPECT_NEAR(r.reference_volume, 3.0, 1e-12);
+  EXPECT_NEAR(r.volume_ratio, 1.0, 1e-12);
+  const HexMesh tall = test::grid(2, 2, 2, 1.0, 1.0, 1.1);
+  const TriMesh unit = test::box_surface(1, 1, 1);
+  EXPECT_NEAR(report(tall, &unit).volume_ratio, 1.1, 1e-12);
+  TriMesh wide = test::box_surface(3.0, 1.0, 2.0);
+  wide.F.col(1).swap(wide.F.col(2));  // inward
+  const QualityReport w = report(g, &wide);
+  EXPECT_NEAR(w.reference_volume, 6.0, 1e-12);
+  EXPECT_NEAR(w.volume_ratio, 0.5, 1e-12);
+  EXPECT_EQ(report(g).volume_ratio, 0) << "no reference, no ratio";
+}
+
 // Hex by hex: a grid 10% taller than its box is off the box by 0.1 on the top hexes' boundary
 // faces (their top and the parts of their sides above the box), on none of the bottom ones.
 TEST(Hausdorff, SurfaceDistanceSaysWhichHexesMissTheSurface) {

@@ -63,6 +63,11 @@ struct QualityReport {
   long long base_complex_components = 0;
   long long nonmanifold_faces = 0;        ///< faces shared by more than 2 hexes (broken mesh)
   double volume = 0;                      ///< sum of element volumes (2x2x2 Gauss rule)
+  /// With a reference: the volume it encloses, and volume over that.  Under 1 where parts of
+  /// the input are missing (`hexmag mesh` at 10,000 hexes: bunny00 0.988 through the polycube,
+  /// the knot 0.980, the elephant 0.922, whose tail is missing); over 1 would mean hexes over
+  /// one another or a mesh outside the input.
+  double reference_volume = 0, volume_ratio = 0;
   double edge_min = 0, edge_avg = 0, edge_max = 0;
   double bbox_diag = 0;
   bool has_hausdorff = false;
