@@ -321,6 +321,19 @@ TEST(CliMesh, TheMagnifiedBunny00sPolycubeKeepsAFewFoldsAndMeetsIssue8) {
   EXPECT_NE(c.out.find("tets stay inverted in the polycube"), std::string::npos) << c.out;
 }
 
+TEST(CliMesh, WithNoFoldAllowedTheMagnifiedBunny00sPolycubeFails) {
+  // The same run with --polycube-max-inverted 0: the deformation's 10 inverted tets are an
+  // error again, and the grid makes the mesh (about 70 s).
+  CliRun c{};
+  const nlohmann::json j = mesh_report("bunny_pc_strict", model("bunny00"), "--extractor polycube --polycube-max-inverted 0", &c);
+  ASSERT_TRUE(j.contains("extractor"));
+  EXPECT_EQ(j["extractor"].get<std::string>(), "grid");
+  EXPECT_NE(j["polycube_failure"].get<std::string>().find("tets stay inverted in the polycube"), std::string::npos)
+      << j["polycube_failure"].get<std::string>();
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_EQ(c.out.find("within the fraction tolerated"), std::string::npos) << c.out;
+}
+
 TEST(CliMesh, TheSecondPolycubeIsKeptOnlyWhenItsMeshIsBetter) {
   // Asked to retry under 0.99, the pipeline makes the sphere with cylinder's polycube twice,
   // the second after alignment rounds, and keeps the mesh of the greater least scaled Jacobian.
