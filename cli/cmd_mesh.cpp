@@ -81,7 +81,7 @@ int cmd_mesh(int argc, char** argv) {
               "with --extractor polycube: cost of chart boundaries against normal misfit in the labelling's graph cut (bunny00 --roi none: 4 tets left inverted by the deformation at 0.7, 7 at 1; see bench/README.md)",
               "1")
       .option("polycube-max-inverted", "F",
-              "with --extractor polycube: fraction of the tets the polycube may keep inverted, as local folds whose hexes are untangled in the magnified space (the mesh is checked all the same; the magnified bunny00 keeps 17 of 22,622 and meshes at 0.306 / 0.888; see bench/README.md) (0: none)",
+              "with --extractor polycube: fraction of the tets the polycube may keep inverted, as local folds whose hexes are untangled in the magnified space (the mesh is checked all the same; the magnified bunny00 keeps 17 of 24,722 and meshes at 0.306 / 0.888; see bench/README.md) (0: none)",
               "0.001")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")

@@ -18,6 +18,15 @@ double triangle_area(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, Eigen
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
+double enclosed_volume(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+  double volume = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    volume += a.dot(b.cross(c)) / 6;
+  }
+  return volume;
+}
+
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;

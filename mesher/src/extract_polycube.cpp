@@ -249,7 +249,6 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   for (size_t c = 0; c < out.map.chart_offset.size(); ++c) out.map.chart_offset[c] = out.map.plane_offset[out.map.chart_plane[c]];
   out.map.polycube.V = X;
   out.map.inverted_tets = inverted;
-  out.inverted_tets = inverted;
   if (stats) stats->add("quantized_inverted_tets", static_cast<double>(inverted));
   if (inverted > tolerated)
     return finish(Status::error("polycube extractor: " + std::to_string(inverted) +

@@ -331,14 +331,7 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     r.hausdorff_mesh_to_ref = 1000.0 * m2r / diag;
     r.hausdorff_ref_to_mesh = 1000.0 * r2m / diag;
     r.hausdorff_permille = std::max(r.hausdorff_mesh_to_ref, r.hausdorff_ref_to_mesh);
-    // the enclosed volume by the divergence theorem (either orientation)
-    double enclosed = 0;
-    for (Eigen::Index f = 0; f < reference->F.rows(); ++f) {
-      const Eigen::Vector3d a = reference->V.row(reference->F(f, 0)), b = reference->V.row(reference->F(f, 1)),
-                            c = reference->V.row(reference->F(f, 2));
-      enclosed += a.dot(b.cross(c)) / 6;
-    }
-    r.reference_volume = std::abs(enclosed);
+    r.reference_volume = std::abs(enclosed_volume(reference->V, reference->F));  // either orientation
     r.volume_ratio = r.reference_volume > 0 ? r.volume / r.reference_volume : 0;
   }
   return {};

@@ -554,12 +554,7 @@ Status add_thin_rois(Segmentation& seg, const ThinRoiParams& p, int* added) {
     if (!s) return Status::error("thin ROIs: " + s.message());
   }
   // volume (divergence theorem) and the magnified volume the segmentation's ROIs will add
-  double volume = 0;
-  for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
-    volume += a.dot(b.cross(c)) / 6;
-  }
-  double magnified = std::abs(volume);
+  double magnified = std::abs(enclosed_volume(m.V, m.F));
   for (const auto& g : seg.segments)
     if (g.roi) magnified += (g.scale[0] * g.scale[1] * g.scale[2] - 1) * g.area * g.feature_size / 2;
   const double h = std::cbrt(magnified / static_cast<double>(std::max<long long>(p.target_hexes, 1)));

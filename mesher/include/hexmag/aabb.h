@@ -24,6 +24,10 @@ Eigen::Vector3d triangle_normal(const Eigen::MatrixX3d& V, const Eigen::MatrixX3
 /// Area of triangle f of (V, F).
 double triangle_area(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, Eigen::Index f);
 
+/// Signed volume the closed triangle surface (V, F) encloses (divergence theorem): positive
+/// when it is outward.
+double enclosed_volume(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
+
 /// The triangles around each edge of a triangle set: (smaller vertex, larger vertex) -> faces.
 std::map<std::pair<int, int>, std::vector<int>> edge_faces_of(const Eigen::MatrixX3i& F);
 

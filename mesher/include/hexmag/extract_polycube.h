@@ -43,7 +43,7 @@ struct PolycubeParams {
   /// polycube's tets.  They are local folds of the map: the lattice hexes through them come out
   /// folded in the volume, where the pipeline untangles them with the rest of the mesh and
   /// checks it, falling back to the grid when a hex stays inverted.  The magnified bunny00's
-  /// deformation leaves 10 of 22,622 tets inverted (17 after the quantization), and its mesh
+  /// deformation leaves 10 of 24,722 tets inverted (17 after the quantization), and its mesh
   /// untangles to 0.306 / 0.888 with 60 base-complex components (bench/README.md, session 28).
   /// 0: a polycube with an inverted tet is an error.
   double max_inverted_fraction = 1e-3;
@@ -56,7 +56,6 @@ struct PolycubeExtraction {
   PolycubeLabeling labeling; ///< of the surface's triangles
   PolycubeMap map;           ///< the tets in the quantized polycube (frame coordinates)
   double h = 0;              ///< the lattice spacing in the polycube
-  long long inverted_tets = 0;  ///< tets left inverted in the quantized polycube (within max_inverted_fraction)
   long long lattice_hexes = 0, padding_hexes = 0;
   std::vector<char> chart_padded;  ///< per chart: it got a padding layer
 };
