@@ -53,7 +53,7 @@ int cmd_info(int argc, char** argv) {
 
   const Eigen::RowVector3d lo = surf.V.colwise().minCoeff(), hi = surf.V.colwise().maxCoeff();
   std::printf("%s: closed manifold triangle surface\n", input.c_str());
-  std::printf("  vertices %lld, faces %lld, area %.6g, volume %.6g\n", rep.vertices, rep.faces,
+  std::printf("  vertices %lld, faces %lld, genus %lld, area %.6g, volume %.6g\n", rep.vertices, rep.faces, rep.genus,
               rep.area, rep.volume);
   std::printf("  bounding box [%.4g %.4g %.4g] - [%.4g %.4g %.4g], diagonal %.6g\n", lo[0], lo[1],
               lo[2], hi[0], hi[1], hi[2], rep.bbox_diag);

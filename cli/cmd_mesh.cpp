@@ -239,6 +239,7 @@ int cmd_mesh(int argc, char** argv) {
     q_stats.warn("the hex boundary is " + std::to_string(q.hausdorff_permille) +
                  " per mille of the diagonal from the input: parts thinner than the elements are missing or cut" + where);
   }
+  if (const std::string g = genus_change(q); !g.empty()) q_stats.warn(g);
   const Density dens = hex_density(mesh, measure_boxes);
   stages.push_back(q_stats);
 

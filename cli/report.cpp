@@ -28,6 +28,7 @@ nlohmann::json to_json(const QualityReport& r) {
   j["base_complex_components"] = r.base_complex_components;
   j["nonmanifold_faces"] = r.nonmanifold_faces;
   j["volume"] = r.volume;
+  j["boundary_genus"] = r.boundary_genus;
   j["edge_length"] = {{"min", r.edge_min}, {"avg", r.edge_avg}, {"max", r.edge_max}};
   j["bbox_diag"] = r.bbox_diag;
   if (r.has_hausdorff) {
@@ -39,6 +40,7 @@ nlohmann::json to_json(const QualityReport& r) {
     j["hexes_off_surface"] = r.hexes_off_surface;
     j["reference_volume"] = r.reference_volume;
     j["volume_ratio"] = r.volume_ratio;
+    j["reference_genus"] = r.reference_genus;
   }
   return j;
 }
@@ -55,6 +57,7 @@ nlohmann::json to_json(const SurfaceReport& r) {
           {"components", r.components},
           {"self_intersecting_pairs", r.self_intersecting_pairs},
           {"flipped_faces", r.flipped_faces},
+          {"genus", r.genus},
           {"area", r.area},
           {"volume", r.volume},
           {"bbox_diag", r.bbox_diag}};

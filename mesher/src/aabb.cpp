@@ -217,6 +217,19 @@ std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::function<
   return face_components(F, edge_faces_of(F), member, joins, count);
 }
 
+long long surface_genus(const Eigen::MatrixX3i& F) {
+  const auto edges = edge_faces_of(F);
+  for (const auto& [e, fs] : edges)
+    if (fs.size() != 2) return -1;
+  int components = 0;
+  face_components(F, edges, [](int) { return true; }, [](int, int) { return true; }, &components);
+  std::vector<int> used(F.data(), F.data() + F.size());
+  std::sort(used.begin(), used.end());
+  const long long vertices = std::unique(used.begin(), used.end()) - used.begin();
+  const long long euler = vertices - static_cast<long long>(edges.size()) + F.rows();
+  return (2LL * components - euler) / 2;
+}
+
 std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::map<std::pair<int, int>, std::vector<int>>& edge_faces,
                                  const std::function<bool(int)>& member, const std::function<bool(int, int)>& joins,
                                  int* count) {

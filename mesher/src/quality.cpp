@@ -309,11 +309,13 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
   r.singular_curves = singular_curves(t, singular, nv);
   r.base_complex_components = base_complex_components(mesh, t, singular);
 
+  // (splitting each quad round its centre leaves V - E + F as it is)
+  const TriMesh boundary = boundary_triangles(mesh, t);
+  r.boundary_genus = surface_genus(boundary.F);
   if (reference) {
     if (reference->F.rows() == 0) return Status::error("quality: the reference surface is empty");
     const double diag =
         (reference->V.colwise().maxCoeff() - reference->V.colwise().minCoeff()).norm();
-    const TriMesh boundary = boundary_triangles(mesh, t);
     std::array<Eigen::Vector3d, 2> at;
     std::vector<double> far;
     const auto [m2r, r2m] = hausdorff_distance(boundary, *reference, params.hausdorff_spacing_rel * diag, &at, &far);
@@ -333,8 +335,19 @@ Status quality_report(const HexMesh& mesh, const TriMesh* reference, const Quali
     r.hausdorff_permille = std::max(r.hausdorff_mesh_to_ref, r.hausdorff_ref_to_mesh);
     r.reference_volume = std::abs(enclosed_volume(reference->V, reference->F));  // either orientation
     r.volume_ratio = r.reference_volume > 0 ? r.volume / r.reference_volume : 0;
+    r.reference_genus = surface_genus(reference->F);
   }
   return {};
+}
+
+std::string genus_change(const QualityReport& r) {
+  if (r.reference_genus < 0 || r.boundary_genus < 0 || r.boundary_genus == r.reference_genus) return {};
+  const long long lost = r.reference_genus - r.boundary_genus, n = std::abs(lost);
+  const std::string handles = std::to_string(n) + (n == 1 ? " handle" : " handles");
+  return "the hex boundary has genus " + std::to_string(r.boundary_genus) + ", the input " + std::to_string(r.reference_genus) +
+         ": " +
+         (lost > 0 ? handles + " thinner than the elements closed or cut (ask for more hexes, or magnify them)"
+                   : handles + " more, where parts of the input lie closer than an element");
 }
 
 std::string format_quality_table(const QualityReport& r) {
@@ -374,6 +387,9 @@ std::string format_quality_table(const QualityReport& r) {
                                                ? "  (" + num(r.volume_ratio, "%.4f") + " of the reference's " +
                                                      num(r.reference_volume, "%.6g") + ")"
                                                : std::string()));
+  auto genus = [](long long g) { return g < 0 ? std::string("not closed") : std::to_string(g); };
+  line("genus of the boundary", genus(r.boundary_genus) + (r.has_hausdorff ? "  (the reference's " + genus(r.reference_genus) + ")"
+                                                                           : std::string()));
   line("edge length min / avg / max",
        num(r.edge_min, "%.4g") + " / " + num(r.edge_avg, "%.4g") + " / " + num(r.edge_max, "%.4g"));
   if (r.has_hausdorff)

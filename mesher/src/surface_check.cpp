@@ -8,6 +8,7 @@
 #include <queue>
 
 #include "adapters/cgal_adapters.h"
+#include "hexmag/aabb.h"
 #include "hexmag/io.h"
 
 namespace hexmag {
@@ -189,6 +190,7 @@ Status check_surface(const std::string& name, TriMesh& surf, const SurfaceCheckP
     return Status::error(msg);
   }
 
+  r.genus = surface_genus(surf.F);
   // Make each component outward: consistent first, then by the sign of its enclosed volume.
   std::vector<double> comp_volume(r.components, 0.0);
   for (int f = 0; f < nf; ++f) {

@@ -299,6 +299,31 @@ TEST(QualityReport, VolumeRatioToTheReference) {
   EXPECT_EQ(report(g).volume_ratio, 0) << "no reference, no ratio";
 }
 
+// A 3 x 3 x 1 grid without its middle hex is a ring: its boundary has one handle.  Against a
+// reference of another genus, genus_change says which way it went.
+TEST(QualityReport, GenusOfTheBoundary) {
+  const HexMesh g = test::grid(3, 3, 1);
+  const TriMesh box = test::box_surface();
+  const QualityReport full = report(g, &box);
+  EXPECT_EQ(full.boundary_genus, 0);
+  EXPECT_EQ(full.reference_genus, 0);
+  EXPECT_EQ(genus_change(full), "");
+  HexMesh ring = g;
+  int k = 0;
+  for (Eigen::Index e = 0; e < g.H.rows(); ++e)
+    if (e != 4) ring.H.row(k++) = g.H.row(e);  // hex (1, 1, 0) of the grid's x-fastest order
+  ring.H.conservativeResize(k, 8);
+  QualityReport r = report(ring, &box);
+  EXPECT_EQ(r.boundary_genus, 1);
+  EXPECT_EQ(r.reference_genus, 0);
+  EXPECT_NE(genus_change(r).find("genus 1, the input 0: 1 handle more"), std::string::npos) << genus_change(r);
+  r.reference_genus = 3;  // as the elephant, its handles lost
+  EXPECT_NE(genus_change(r).find("genus 1, the input 3: 2 handles thinner than the elements closed or cut"), std::string::npos)
+      << genus_change(r);
+  EXPECT_EQ(report(ring).reference_genus, -1) << "no reference, no genus of it";
+  EXPECT_EQ(report(ring).boundary_genus, 1);
+}
+
 // Hex by hex: a grid 10% taller than its box is off the box by 0.1 on the top hexes' boundary
 // faces (their top and the parts of their sides above the box), on none of the bottom ones.
 TEST(Hausdorff, SurfaceDistanceSaysWhichHexesMissTheSurface) {

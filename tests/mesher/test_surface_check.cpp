@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 
+#include "hexmag/aabb.h"
 #include "hexmag/io.h"
 #include "hexmag/shapes.h"
 #include "hexmag/surface_check.h"
@@ -20,6 +22,23 @@ TriMesh two_boxes(double gap) {
   m.F.resize(24, 3);
   m.F << a.F, (a.F.array() + 8).matrix();
   return m;
+}
+
+// A torus of radii R and r as an n x m grid of quads, each split into two triangles, outward.
+TriMesh torus(double R, double r, int n, int m, const Eigen::RowVector3d& at = Eigen::RowVector3d::Zero()) {
+  const double pi = std::acos(-1.0);
+  TriMesh t;
+  t.V.resize(n * m, 3);
+  t.F.resize(2 * n * m, 3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double u = 2 * pi * i / n, v = 2 * pi * j / m;
+      t.V.row(i * m + j) = at + Eigen::RowVector3d((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+      const int a = i * m + j, b = (i + 1) % n * m + j, c = (i + 1) % n * m + (j + 1) % m, d = i * m + (j + 1) % m;
+      t.F.row(2 * (i * m + j)) << a, b, c;
+      t.F.row(2 * (i * m + j) + 1) << a, c, d;
+    }
+  return t;
 }
 
 Status check(TriMesh& s, SurfaceReport* r = nullptr, StageStats* st = nullptr) {
@@ -164,8 +183,12 @@ TEST(SurfaceCheck, LoadNamesTheFile) {
   EXPECT_EQ(st.message().rfind(p + ": not closed", 0), 0u) << st.message();
 }
 
+// The genus of each public model as V - E + F of its file gives it (counted apart, by a script
+// over the .off files): the elephant's trunk and tusks close three loops, anchor has four holes.
 TEST(SurfaceCheck, PublicModelsPass) {
-  for (const char* name : {"bunny00", "bear", "elephant", "knot", "fandisk", "anchor"}) {
+  const std::map<std::string, long long> genus{{"bunny00", 0}, {"bear", 0}, {"elephant", 3},
+                                               {"knot", 1},    {"fandisk", 0}, {"anchor", 4}};
+  for (const auto& [name, g] : genus) {
     const std::string path = test::data_dir() + "/meshes/" + name + ".off";
     TriMesh s;
     SurfaceReport r;
@@ -173,7 +196,31 @@ TEST(SurfaceCheck, PublicModelsPass) {
     EXPECT_TRUE(st.ok()) << st.message();
     EXPECT_EQ(r.components, 1) << name;
     EXPECT_GT(r.volume, 0) << name;
+    EXPECT_EQ(r.genus, g) << name;
   }
+}
+
+TEST(SurfaceGenus, CountsTheHandles) {
+  EXPECT_EQ(surface_genus(test::box_surface().F), 0);
+  const TriMesh t = torus(1.0, 0.3, 24, 12);
+  EXPECT_EQ(surface_genus(t.F), 1);
+  // two tori apart: the handles of both components
+  TriMesh two;
+  const TriMesh u = torus(1.0, 0.3, 16, 8, Eigen::RowVector3d(5, 0, 0));
+  two.V.resize(t.V.rows() + u.V.rows(), 3);
+  two.V << t.V, u.V;
+  two.F.resize(t.F.rows() + u.F.rows(), 3);
+  two.F << t.F, (u.F.array() + static_cast<int>(t.V.rows())).matrix();
+  EXPECT_EQ(surface_genus(two.F), 2);
+  SurfaceReport r;
+  SurfaceCheckParams p;
+  p.allow_components = true;
+  ASSERT_TRUE(check_surface("two.off", two, p, &r).ok());
+  EXPECT_EQ(r.genus, 2);
+  // a torus with one quad missing is open: no genus
+  TriMesh open = t;
+  open.F.conservativeResize(open.F.rows() - 2, 3);
+  EXPECT_EQ(surface_genus(open.F), -1);
 }
 
 TEST(SurfaceCheck, GeneratedCaseShapesAreClosedOutwardAndHaveTheirVolume) {

@@ -43,6 +43,12 @@ std::vector<int> face_components(const Eigen::MatrixX3i& F, const std::map<std::
                                  const std::function<bool(int)>& member, const std::function<bool(int, int)>& joins,
                                  int* count = nullptr);
 
+/// Genus of a closed triangle surface: the handles summed over its edge-connected components,
+/// (2 components - (V - E + F)) / 2 with V the vertices the triangles use.  A torus has 1,
+/// libcgal-demo's elephant 3 (its trunk and tusks close loops), the knot 1.
+/// @return -1 when the triangles do not make a closed surface (an edge with other than two)
+long long surface_genus(const Eigen::MatrixX3i& F);
+
 /// Median-split bounding-volume hierarchy over items given by their boxes; leaves hold at most
 /// 4 items, split along the widest spread of the items' centres.
 struct BoxTree {

@@ -68,6 +68,11 @@ struct QualityReport {
   /// the knot 0.980, the elephant 0.922, whose tail is missing); over 1 would mean hexes over
   /// one another or a mesh outside the input.
   double reference_volume = 0, volume_ratio = 0;
+  /// Handles of the hex boundary, and with a reference of the reference (surface_genus; -1: not
+  /// a closed surface).  Fewer on the boundary: handles thinner than the elements were closed or
+  /// cut (`hexmag mesh` at 10,000 hexes: the elephant's 3 handles, trunk and tusks, all lost; the
+  /// knot keeps its 1).
+  long long boundary_genus = -1, reference_genus = -1;
   double edge_min = 0, edge_avg = 0, edge_max = 0;
   double bbox_diag = 0;
   bool has_hausdorff = false;
@@ -105,6 +110,10 @@ std::pair<double, double> hausdorff_distance(const TriMesh& a, const TriMesh& b,
 /// @return (#V + #Q) x 3 (the mesh's vertices, then one centre per boundary quad), 4 #Q x 3
 ///         triangles, outward
 TriMesh hex_boundary_surface(const HexMesh& mesh);
+
+/// With a reference whose genus the hex boundary does not have: what changed, as a warning
+/// ("the hex boundary has genus 0, the input 3: 3 handles ... closed or cut"); else empty.
+std::string genus_change(const QualityReport& r);
 
 /// The report as an aligned text table, one figure a line.
 std::string format_quality_table(const QualityReport& r);

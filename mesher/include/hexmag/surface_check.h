@@ -28,6 +28,7 @@ struct SurfaceReport {
   long long components = 0;             ///< edge-connected components
   long long self_intersecting_pairs = -1;  ///< face pairs that intersect; -1 when not tested
   long long flipped_faces = 0;          ///< faces re-oriented to make the surface outward
+  long long genus = -1;                 ///< handles (surface_genus), once the surface is closed and manifold
   double area = 0, volume = 0, bbox_diag = 0;
 };
 
