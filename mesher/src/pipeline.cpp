@@ -16,6 +16,13 @@ std::string polycube_fallback(const std::string& failure, const std::string& whe
   return "the polycube extractor failed (" + failure + "): the grid extractor runs instead" + (where.empty() ? "" : ", " + where);
 }
 
+// The grid's error after a polycube's failure names both (the stage table that holds the
+// polycube's warning is not printed when the pipeline stops).
+Status after_polycube(const std::string& failure, const Status& s) {
+  if (s || failure.empty()) return s;
+  return Status::error("the polycube extractor failed (" + failure + "), then the grid extractor: " + s.message());
+}
+
 }  // namespace
 
 Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
@@ -52,7 +59,7 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   s = run_pipeline_on(seg, pg, out, stages, progress);
   out.polycube = std::move(failed);
   out.polycube_failure = failure;
-  return s;
+  return after_polycube(failure, s);
 }
 
 Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
@@ -189,7 +196,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     say("extracting the hex mesh");
     StageStats ex("extract grid");
     if (!(s = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex))) {
-      if (!kept) return s;
+      if (!kept) return after_polycube(out.polycube_failure, s);
       ex.warn(s.message() + ": the kept mesh stays");
       st.push_back(ex);
       s = Status{};

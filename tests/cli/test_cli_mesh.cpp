@@ -379,6 +379,21 @@ TEST(CliMesh, ThePolycubeMagnifiesWithItsOwnBand) {
   EXPECT_EQ(polycube, narrow);
 }
 
+// Unmagnified, the knot deforms into its polycube with no tet inverted, but the polycube's
+// rings pass through one another: the paper's overlap (section 3.4, its Figure 8 is a knot),
+// which the extractor detects and does not split yet.  At 10,000 hexes the grid then fails too
+// (the tube holds no core in parts), and the one-line error names both failures.
+TEST(CliMesh, TheKnotsPolycubeOverlapsItselfAndTheErrorSaysSoBesideTheGrids) {
+  const CliRun c = run("mesh " + model("knot") + " --extractor polycube --roi none -o " + test::tmp_path("knot_pc.vtu"));
+  EXPECT_EQ(c.code, 1);
+  std::string line = c.err.substr(0, c.err.find_last_not_of('\n') + 1);  // the error, after the progress lines
+  line = line.substr(line.rfind('\n') + 1);
+  EXPECT_NE(line.find("knot.off: the polycube extractor failed (polycube extractor: parts of the polycube overlap"),
+            std::string::npos) << c.err;
+  EXPECT_NE(line.find("), then the grid extractor: grid extraction: at h = "), std::string::npos) << c.err;
+  EXPECT_NE(line.find("the core falls into"), std::string::npos) << c.err;
+}
+
 TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
   // Without the graph cut's compactness the magnified bear's labelling keeps charts of
   // opposite labels side by side through its greedy repairs. The search then makes it valid
