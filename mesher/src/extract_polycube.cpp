@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 #include <unordered_map>
 
@@ -159,6 +160,104 @@ void unflag_smooth_polycube_edges(const HexMesh& m, const TriMesh& surface, doub
   }
 }
 
+// Points of the polycube sent back to the volume where parts of the polycube lie over one
+// another (the paper's section 3.4: the knot's rings pass through each other).  A point can lie
+// in tets of several parts; the tets holding it, grouped by shared vertices, are its places,
+// each sent to the volume through its own tets, and the place nearest a known volume position
+// (that of a neighbouring point of the same part) is taken.
+class SheetLocator {
+ public:
+  SheetLocator(const TetMesh& polycube, const TetMesh& volume) : pc_(polycube), volume_(volume), locator_(polycube) {
+    std::vector<Eigen::Vector3d> lo(pc_.T.rows()), hi(pc_.T.rows());
+    for (Eigen::Index t = 0; t < pc_.T.rows(); ++t) {
+      lo[t] = hi[t] = pc_.V.row(pc_.T(t, 0)).transpose();
+      for (int k = 1; k < 4; ++k) {
+        lo[t] = lo[t].cwiseMin(pc_.V.row(pc_.T(t, k)).transpose());
+        hi[t] = hi[t].cwiseMax(pc_.V.row(pc_.T(t, k)).transpose());
+      }
+    }
+    tree_ = BoxTree(lo, hi);
+    lo_ = std::move(lo);
+    hi_ = std::move(hi);
+  }
+  struct Place {
+    int id;             ///< the least tet of the group: the same for every point of the group
+    Eigen::Vector3d x;  ///< in the volume
+    bool inside;        ///< false: no tet holds the point, the one it is least outside of is taken
+  };
+  /// The places of p (tets holding it within tol of their barycentric range), least tet first;
+  /// none when no tet holds it, unless `outside`: then the tet it is least outside of.
+  std::vector<Place> places(const Eigen::Vector3d& p, double tol, bool outside) const {
+    std::vector<int> tets;
+    std::vector<Eigen::Vector4d> bary;
+    const double pad = 1e-9 * (1 + p.norm());
+    tree_.visit([&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) { return !(((p - hi).array() > pad).any() || ((lo - p).array() > pad).any()); },
+                [&](int t) {
+                  if (((p - hi_[t]).array() > pad).any() || ((lo_[t] - p).array() > pad).any()) return true;
+                  const Eigen::Vector4d b = locator_.barycentric(t, p);
+                  if (b.minCoeff() >= -tol) {
+                    tets.push_back(t);
+                    bary.push_back(b);
+                  }
+                  return true;
+                });
+    const bool inside = !tets.empty();
+    if (!inside && !outside) return {};
+    if (!inside) {  // a hair outside: the tet it is least outside of
+      int t = -1;
+      Eigen::Vector4d b;
+      locator_.locate(p, t, b);
+      tets.push_back(t);
+      bary.push_back(b);
+    }
+    // group the tets by shared vertices
+    std::vector<int> parent(tets.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    auto root = [&](int i) {
+      while (parent[i] != i) i = parent[i] = parent[parent[i]];
+      return i;
+    };
+    for (size_t a = 0; a < tets.size(); ++a)
+      for (size_t b = a + 1; b < tets.size(); ++b) {
+        bool shared = false;
+        for (int i = 0; i < 4 && !shared; ++i)
+          for (int j = 0; j < 4 && !shared; ++j) shared = pc_.T(tets[a], i) == pc_.T(tets[b], j);
+        if (shared) parent[root(static_cast<int>(a))] = root(static_cast<int>(b));
+      }
+    std::map<int, Place> by_root;
+    for (size_t a = 0; a < tets.size(); ++a) {
+      const int r = root(static_cast<int>(a));
+      auto it = by_root.find(r);
+      if (it == by_root.end()) {
+        Eigen::Vector3d x = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 4; ++k) x += bary[a][k] * volume_.V.row(volume_.T(tets[a], k)).transpose();
+        by_root.emplace(r, Place{tets[a], x, inside});
+      } else {
+        it->second.id = std::min(it->second.id, tets[a]);
+      }
+    }
+    std::vector<Place> out;
+    for (const auto& [r, pl] : by_root) out.push_back(pl);
+    std::sort(out.begin(), out.end(), [](const Place& a, const Place& b) { return a.id < b.id; });
+    return out;
+  }
+  /// The place of p nearest the volume position `near`.
+  Place nearest(const Eigen::Vector3d& p, const Eigen::Vector3d& near) const {
+    const std::vector<Place> pl = places(p, 1e-7, true);
+    size_t best = 0;
+    for (size_t i = 1; i < pl.size(); ++i)
+      if ((pl[i].x - near).squaredNorm() < (pl[best].x - near).squaredNorm()) best = i;
+    return pl[best];
+  }
+
+ private:
+  const TetMesh& pc_;
+  const TetMesh& volume_;
+  TetLocator locator_;
+  BoxTree tree_;
+  std::vector<Eigen::Vector3d> lo_, hi_;
+};
+
 }  // namespace
 
 Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& p, PolycubeExtraction& out,
@@ -269,63 +368,68 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
   }
   if (n[0] * n[1] * n[2] > 200'000'000LL) return finish(Status::error("polycube extractor: more than 2e8 lattice cells"));
   const TetMesh& pc = out.map.polycube;
-  const TetLocator locator(pc);
-  auto cell_id = [&](long long i, long long j, long long k) { return i + n[0] * (j + n[1] * k); };
-  std::vector<char> inside(static_cast<size_t>(n[0] * n[1] * n[2]), 0);
-  long long cells = 0;
+  // A cell is in the polycube once per place of its centre: where two parts of the polycube lie
+  // over one another (section 3.4; the knot's rings pass through each other), once in each, and
+  // its corners are the lattice points of its own part (the places nearest its centre's), so the
+  // two parts' hexes share no vertex.  This is the paper's split of the overlap by clusters of
+  // the volume, with the clusters the parts' tets themselves.
+  const SheetLocator sheets(pc, out.map.volume);
+  struct Cell {
+    long long i, j, k;
+    Eigen::Vector3d x;  // its centre in the volume
+  };
+  std::vector<Cell> cells;
+  long long overlap_cells = 0;
   for (long long k = 0; k < n[2]; ++k)
     for (long long j = 0; j < n[1]; ++j)
       for (long long i = 0; i < n[0]; ++i) {
         const Eigen::Vector3d c = h * Eigen::Vector3d(static_cast<double>(lo[0] + i) + 0.5, static_cast<double>(lo[1] + j) + 0.5,
                                                       static_cast<double>(lo[2] + k) + 0.5);
-        if (locator.contains(c)) {
-          inside[cell_id(i, j, k)] = 1;
-          ++cells;
-        }
+        const auto places = sheets.places(c, 1e-9, false);
+        overlap_cells += places.size() > 1;
+        for (const auto& pl : places) cells.push_back({i, j, k, pl.x});
       }
-  // Two parts of the polycube over one another (section 3.4) leave the cells' volume short of
-  // the tets'; parts that touch leave a lattice vertex non-manifold.
-  const double covered = static_cast<double>(cells) * h * h * h;
+  if (stats) stats->add("overlap_cells", static_cast<double>(overlap_cells));
+  const double covered = static_cast<double>(cells.size()) * h * h * h;
   const double volume_q = tet_volumes(pc).sum();
   if (std::abs(covered - volume_q) > 1e-3 * volume_q)
-    return finish(Status::error("polycube extractor: parts of the polycube overlap (its lattice cells hold " +
-                                std::to_string(covered / volume_q) + " of its volume)"));
-  auto present = [&](long long i, long long j, long long k) {
-    return i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] && inside[cell_id(i, j, k)];
-  };
-  long long touching = 0;
-  for (long long k = 0; k <= n[2]; ++k)
-    for (long long j = 0; j <= n[1]; ++j)
-      for (long long i = 0; i <= n[0]; ++i) {
-        int mask = 0;
-        for (int b = 0; b < 8; ++b)
-          if (present(i - 1 + (b & 1), j - 1 + (b >> 1 & 1), k - 1 + (b >> 2 & 1))) mask |= 1 << b;
-        touching += mask != 0 && !manifold_vertex_block(mask);
-      }
-  if (touching > 0)
-    return finish(Status::error("polycube extractor: the quantized polycube touches itself at " + std::to_string(touching) +
-                                " lattice vertices"));
-  // 4. the hexes in polycube coordinates
-  std::unordered_map<long long, int> vertex_of;
-  std::vector<Eigen::Vector3d> pts;
+    return finish(Status::error("polycube extractor: the lattice cells hold " + std::to_string(covered / volume_q) +
+                                " of the polycube's volume"));
+  // 4. the hexes in polycube coordinates, and each vertex's place in the volume
+  std::map<std::pair<long long, int>, int> vertex_of;  // (lattice point, place) -> vertex
+  std::vector<Eigen::Vector3d> pts, where;
   std::vector<std::array<int, 8>> hexes;
-  hexes.reserve(static_cast<size_t>(cells));
-  for (long long k = 0; k < n[2]; ++k)
-    for (long long j = 0; j < n[1]; ++j)
-      for (long long i = 0; i < n[0]; ++i) {
-        if (!inside[cell_id(i, j, k)]) continue;
-        std::array<int, 8> e{};
-        for (int c = 0; c < 8; ++c) {
-          const long long a = i + kLatticeCorner[c][0], b = j + kLatticeCorner[c][1], d = k + kLatticeCorner[c][2];
-          const long long key = a + (n[0] + 1) * (b + (n[1] + 1) * d);
-          auto [it, added] = vertex_of.emplace(key, static_cast<int>(pts.size()));
-          if (added)
-            pts.push_back(h * Eigen::Vector3d(static_cast<double>(lo[0] + a), static_cast<double>(lo[1] + b),
-                                              static_cast<double>(lo[2] + d)));
-          e[c] = it->second;
-        }
-        hexes.push_back(e);
+  hexes.reserve(cells.size());
+  long long outside = 0;
+  for (const Cell& cell : cells) {
+    std::array<int, 8> e{};
+    for (int c = 0; c < 8; ++c) {
+      const long long a = cell.i + kLatticeCorner[c][0], b = cell.j + kLatticeCorner[c][1], d = cell.k + kLatticeCorner[c][2];
+      const Eigen::Vector3d x = h * Eigen::Vector3d(static_cast<double>(lo[0] + a), static_cast<double>(lo[1] + b),
+                                                    static_cast<double>(lo[2] + d));
+      const SheetLocator::Place pl = sheets.nearest(x, cell.x);
+      auto [it, added] = vertex_of.emplace(std::make_pair(a + (n[0] + 1) * (b + (n[1] + 1) * d), pl.id), static_cast<int>(pts.size()));
+      if (added) {
+        pts.push_back(x);
+        where.push_back(pl.x);
+        outside += !pl.inside;
       }
+      e[c] = it->second;
+    }
+    hexes.push_back(e);
+  }
+  // Parts that touch (in one place) leave a lattice vertex non-manifold: the cells round each
+  // vertex, as a 2 x 2 x 2 block (bit b: the cell at (b & 1, b >> 1 & 1, b >> 2 & 1) - 1 from it).
+  {
+    std::vector<int> block(pts.size(), 0);
+    for (const auto& e : hexes)
+      for (int c = 0; c < 8; ++c)
+        block[e[c]] |= 1 << ((1 - kLatticeCorner[c][0]) + 2 * (1 - kLatticeCorner[c][1]) + 4 * (1 - kLatticeCorner[c][2]));
+    const long long touching = std::count_if(block.begin(), block.end(), [](int b) { return !manifold_vertex_block(b); });
+    if (touching > 0)
+      return finish(Status::error("polycube extractor: the quantized polycube touches itself at " + std::to_string(touching) +
+                                  " lattice vertices"));
+  }
   out.lattice_hexes = static_cast<long long>(hexes.size());
   HexMesh m = to_hex_mesh(pts, hexes);
   std::vector<char> on_surface(pts.size(), 0);
@@ -403,7 +507,11 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
       on_surface[next] = 1;
       new_dirs[next] = dirs[v];
       V.row(next++) = m.V.row(v);
+      where.push_back(where[v]);
       V.row(v) += p.padding * h * inward.transpose();
+      const SheetLocator::Place pl = sheets.nearest(V.row(v).transpose(), where[v]);
+      where[v] = pl.x;
+      outside += !pl.inside;
     }
     const Eigen::Index nh = m.H.rows();
     std::vector<std::array<int, 8>> pillows;
@@ -439,11 +547,21 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
     if (axes >= 2) feature[v] = static_cast<char>(axes - 1);
   }
   // 6. back through the polycube map to the volume
+  // Where parts overlap, each vertex went to the volume through the tets of its own part
+  // (above); elsewhere by the map back, which gives the same points to rounding (the meshes of
+  // the other polycubes stay as they were: the magnified bear's, which hinges on rounding, had
+  // 10 hexes left inverted when its vertices took the parts' way)
   GridHexMesh& g = out.hex;
   g.mesh.H = m.H;
-  MapBackReport mbr;
-  if (!(s = map_back(pc, out.map.volume, m.V, g.mesh.V, &mbr))) return finish(Status::error("polycube extractor: " + s.message()));
-  if (stats) stats->add("outside", static_cast<double>(mbr.outside));
+  if (overlap_cells > 0) {
+    g.mesh.V.resize(static_cast<Eigen::Index>(where.size()), 3);
+    for (size_t v = 0; v < where.size(); ++v) g.mesh.V.row(static_cast<Eigen::Index>(v)) = where[v].transpose();
+  } else {
+    MapBackReport mbr;
+    if (!(s = map_back(pc, out.map.volume, m.V, g.mesh.V, &mbr))) return finish(Status::error("polycube extractor: " + s.message()));
+    outside = mbr.outside;
+  }
+  if (stats) stats->add("outside", static_cast<double>(outside));
   // The map is piecewise linear on tets about the hexes' size, so it can fold a hex where the
   // polycube squeezes the volume (near its corners: 12 of 10,640 on the sphere with cylinder),
   // and it flattens the lattice cell at a corner of the polycube that lies on a smooth surface

@@ -380,16 +380,41 @@ TEST(CliMesh, ThePolycubeMagnifiesWithItsOwnBand) {
 }
 
 // Unmagnified, the knot deforms into its polycube with no tet inverted, but the polycube's
-// rings pass through one another: the paper's overlap (section 3.4, its Figure 8 is a knot),
-// which the extractor detects and does not split yet.  At 10,000 hexes the grid then fails too
-// (the tube holds no core in parts), and the one-line error names both failures.
-TEST(CliMesh, TheKnotsPolycubeOverlapsItselfAndTheErrorSaysSoBesideTheGrids) {
+// rings pass through one another: the paper's overlap (section 3.4; its Figure 8 is a knot).
+// A lattice cell there is in the polycube twice, once in each part, and each part's hexes have
+// their own vertices, sent to the volume through that part's tets.  Measured (session 29):
+// 9,424 hexes, 0.387 / 0.906, 160 base-complex components against the grid's 9,742, 560 cells
+// in two parts.
+TEST(CliMesh, TheKnotsPolycubeOverlapsItselfAndIsMeshedPartByPart) {
   const CliRun c = run("mesh " + model("knot") + " --extractor polycube --roi none -o " + test::tmp_path("knot_pc.vtu"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = read_json(test::tmp_path("knot_pc.report.json"));
+  EXPECT_EQ(j["extractor"].get<std::string>(), "polycube") << j["polycube_failure"];
+  const auto& q = j["quality"];
+  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
+  EXPECT_GE(q["min_scaled_jacobian"].get<double>(), 0.2);  // issue 8's bounds
+  EXPECT_GE(q["avg_scaled_jacobian"].get<double>(), 0.85);
+  EXPECT_LE(q["base_complex_components"].get<long long>(), 400);
+  EXPECT_NEAR(q["hex_count"].get<double>(), 10000, 1000);
+  EXPECT_EQ(q["boundary_genus"].get<long long>(), 1) << "the knot's tube stays a tube";
+  EXPECT_GT(q["volume_ratio"].get<double>(), 0.95);
+  double overlap = -1;
+  for (const auto& st : j["stages"])
+    if (st["name"] == "extract polycube") overlap = st["sizes"]["overlap_cells"].get<double>();
+  EXPECT_GT(overlap, 100) << "the polycube's parts overlap";
+}
+
+// With 3,000 faces the knot's polycube keeps tets inverted, and at 3,000 hexes its grid core
+// falls apart: the one-line error names both failures (the stage table with the polycube's
+// warning is not printed when the pipeline stops).
+TEST(CliMesh, WhenTheGridFailsAfterThePolycubeTheErrorNamesBoth) {
+  const CliRun c =
+      run("mesh " + model("knot") + " --extractor polycube --roi none --faces 3000 --target-hex 3000 -o " + test::tmp_path("knot_pc2.vtu"));
   EXPECT_EQ(c.code, 1);
   std::string line = c.err.substr(0, c.err.find_last_not_of('\n') + 1);  // the error, after the progress lines
   line = line.substr(line.rfind('\n') + 1);
-  EXPECT_NE(line.find("knot.off: the polycube extractor failed (polycube extractor: parts of the polycube overlap"),
-            std::string::npos) << c.err;
+  EXPECT_NE(line.find("knot.off: the polycube extractor failed (polycube extractor: polycube deformation: "), std::string::npos)
+      << c.err;
   EXPECT_NE(line.find("), then the grid extractor: grid extraction: at h = "), std::string::npos) << c.err;
   EXPECT_NE(line.find("the core falls into"), std::string::npos) << c.err;
 }

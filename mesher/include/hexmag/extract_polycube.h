@@ -8,8 +8,12 @@
 /// polycube form the mesh, and one padding layer is added by pushing the lattice's boundary
 /// vertices inwards (pillowing) under the charts that are not bounded by creases, so that no hex
 /// has two faces on the surface across a smooth polycube edge; every vertex is
-/// sent back through the polycube map to the volume.  Overlapping polycube parts (section 3.4)
-/// and planes that touch after quantization are detected and reported as errors.
+/// sent back through the polycube map to the volume.  Where parts of the polycube lie over one
+/// another (section 3.4: the knot's rings pass through each other), a lattice cell is taken
+/// once in each part, each part's cells get their own vertices, and those go to the volume
+/// through that part's tets (the paper splits the overlap by clusters of the volume; here the
+/// clusters are the parts' tets themselves).  Planes that touch after quantization are
+/// detected and reported as errors.
 #include <string>
 #include <vector>
 
@@ -63,7 +67,8 @@ struct PolycubeExtraction {
 /// Hex mesh of the volume of `tets`, whose first surface.V.rows() vertices are the surface's.
 /// @return error naming the step that failed: the labelling (what is left invalid), the
 ///         deformation or the quantization (more tets inverted than max_inverted_fraction, and
-///         the charts around them), an overlap or a self-touching polycube; `out` then holds
+///         the charts around them), lattice cells that do not fill the polycube, or a
+///         self-touching polycube; `out` then holds
 ///         what was built up to that step.  Inverted tets within the fraction give a warning
 ///         in `stats` naming their charts.
 Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const PolycubeParams& params,
