@@ -8,7 +8,6 @@
 #include <map>
 #include <numeric>
 #include <set>
-#include <unordered_map>
 
 #include "hexmag/aabb.h"
 #include "hexmag/hex_topology.h"
@@ -167,19 +166,7 @@ void unflag_smooth_polycube_edges(const HexMesh& m, const TriMesh& surface, doub
 // (that of a neighbouring point of the same part) is taken.
 class SheetLocator {
  public:
-  SheetLocator(const TetMesh& polycube, const TetMesh& volume) : pc_(polycube), volume_(volume), locator_(polycube) {
-    std::vector<Eigen::Vector3d> lo(pc_.T.rows()), hi(pc_.T.rows());
-    for (Eigen::Index t = 0; t < pc_.T.rows(); ++t) {
-      lo[t] = hi[t] = pc_.V.row(pc_.T(t, 0)).transpose();
-      for (int k = 1; k < 4; ++k) {
-        lo[t] = lo[t].cwiseMin(pc_.V.row(pc_.T(t, k)).transpose());
-        hi[t] = hi[t].cwiseMax(pc_.V.row(pc_.T(t, k)).transpose());
-      }
-    }
-    tree_ = BoxTree(lo, hi);
-    lo_ = std::move(lo);
-    hi_ = std::move(hi);
-  }
+  SheetLocator(const TetMesh& polycube, const TetMesh& volume) : pc_(polycube), volume_(volume), locator_(polycube) {}
   struct Place {
     int id;             ///< the least tet of the group: the same for every point of the group
     Eigen::Vector3d x;  ///< in the volume
@@ -190,17 +177,7 @@ class SheetLocator {
   std::vector<Place> places(const Eigen::Vector3d& p, double tol, bool outside) const {
     std::vector<int> tets;
     std::vector<Eigen::Vector4d> bary;
-    const double pad = 1e-9 * (1 + p.norm());
-    tree_.visit([&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) { return !(((p - hi).array() > pad).any() || ((lo - p).array() > pad).any()); },
-                [&](int t) {
-                  if (((p - hi_[t]).array() > pad).any() || ((lo_[t] - p).array() > pad).any()) return true;
-                  const Eigen::Vector4d b = locator_.barycentric(t, p);
-                  if (b.minCoeff() >= -tol) {
-                    tets.push_back(t);
-                    bary.push_back(b);
-                  }
-                  return true;
-                });
+    locator_.holding(p, 1e-9 * (1 + p.norm()), tol, tets, bary);
     const bool inside = !tets.empty();
     if (!inside && !outside) return {};
     if (!inside) {  // a hair outside: the tet it is least outside of
@@ -254,8 +231,6 @@ class SheetLocator {
   const TetMesh& pc_;
   const TetMesh& volume_;
   TetLocator locator_;
-  BoxTree tree_;
-  std::vector<Eigen::Vector3d> lo_, hi_;
 };
 
 }  // namespace
@@ -507,11 +482,13 @@ Status extract_polycube(const TetMesh& tets, const TriMesh& surface, const Polyc
       on_surface[next] = 1;
       new_dirs[next] = dirs[v];
       V.row(next++) = m.V.row(v);
-      where.push_back(where[v]);
       V.row(v) += p.padding * h * inward.transpose();
-      const SheetLocator::Place pl = sheets.nearest(V.row(v).transpose(), where[v]);
-      where[v] = pl.x;
-      outside += !pl.inside;
+      if (overlap_cells > 0) {  // (otherwise the map back below places every vertex)
+        where.push_back(where[v]);
+        const SheetLocator::Place pl = sheets.nearest(V.row(v).transpose(), where[v]);
+        where[v] = pl.x;
+        outside += !pl.inside;
+      }
     }
     const Eigen::Index nh = m.H.rows();
     std::vector<std::array<int, 8>> pillows;

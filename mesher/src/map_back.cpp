@@ -48,6 +48,22 @@ double TetLocator::search(const Eigen::Vector3d& p, double r, int& tet, Eigen::V
   return best;
 }
 
+void TetLocator::holding(const Eigen::Vector3d& p, double pad, double tol, std::vector<int>& tets,
+                         std::vector<Eigen::Vector4d>& bary) const {
+  auto near = [&](const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    return !(((p - hi).array() > pad).any() || ((lo - p).array() > pad).any());
+  };
+  tree_.visit(near, [&](int t) {
+    if (!near(lo_[t], hi_[t])) return true;
+    const Eigen::Vector4d b = barycentric(t, p);
+    if (b.minCoeff() >= -tol) {
+      tets.push_back(t);
+      bary.push_back(b);
+    }
+    return true;
+  });
+}
+
 bool TetLocator::contains(const Eigen::Vector3d& p) const {
   if (tree_.nodes.empty()) return false;
   int t = -1;

@@ -24,6 +24,10 @@ class TetLocator {
   bool locate(const Eigen::Vector3d& p, int& tet, Eigen::Vector4d& bary) const;
   /// Whether p lies in a tet (coordinates >= -1e-9); no search for the nearest tet.
   bool contains(const Eigen::Vector3d& p) const;
+  /// Every tet whose box lies within `pad` of p and whose barycentric coordinates of p are all
+  /// at least -tol, with those coordinates (appended, in the tree's order).
+  void holding(const Eigen::Vector3d& p, double pad, double tol, std::vector<int>& tets,
+               std::vector<Eigen::Vector4d>& bary) const;
   /// p's barycentric coordinates in tet t, unclamped (negative ones when p lies outside t).
   Eigen::Vector4d barycentric(int t, const Eigen::Vector3d& p) const;
 
