@@ -86,6 +86,9 @@ int cmd_mesh(int argc, char** argv) {
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
+      .option("core-fill", "F",
+              "experimental: close the core's concave steps: a grid cell with three or more core neighbours whose corners lie at most F elements outside joins the core, and the core's shallow vertices are pulled in to --core-offset; more regular padding (the knot at 10,000 hexes: average 0.846 -> 0.867), but fandisk and anchor lose least scaled Jacobian and Hausdorff distance, see bench/README.md, session 30 (negative: off)",
+              "-1")
       .option("lattice-shift", "F", "the grid's lattice moved by F elements along its axes (-0.5 to 0.5); without it the centred lattice is tried first, then the one shifted by 0.5 when a hex stays inverted or the least scaled Jacobian is under --retry-below", "0")
       .option("retry-below", "F", "a valid grid mesh whose least scaled Jacobian is under F is followed by the shifted lattice, and the better mesh is kept (0: no retry)", "0.3")
       .option("slide-rounds", "N", "optimization rounds of the grid's mesh with the surface vertices sliding on the surface (the polycube's mesh has none: see --polish-rounds)", "3")
@@ -116,6 +119,7 @@ int cmd_mesh(int argc, char** argv) {
   GridParams gp;
   gp.target_hexes = args.integer("target-hex", 100, 5000000);
   gp.core_offset = args.number("core-offset", 0.0, 3.0);
+  gp.fill_outside = args.number("core-fill", -1.0, 1.0);
   const double lattice_shift = args.number("lattice-shift", -0.5, 0.5);
   const double retry_below = args.number("retry-below", 0.0, 1.0);
   if (args.str("grid-axes") != "principal" && args.str("grid-axes") != "xyz")

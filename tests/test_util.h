@@ -1,5 +1,6 @@
 #pragma once
 // Small hand-built meshes for the tests (OpenVolumeMesh-style fixtures).
+#include <cmath>
 #include <cstdlib>
 #include <string>
 #include <utility>
@@ -41,6 +42,23 @@ inline std::pair<Eigen::Index, Eigen::Index> nearest_and_farthest_tet(const TetM
     if (d > df) df = d, far = k;
   }
   return {near, far};
+}
+
+// A torus of radii R and r as an n x m grid of quads, each split into two triangles, outward.
+inline TriMesh torus(double R, double r, int n, int m, const Eigen::RowVector3d& at = Eigen::RowVector3d::Zero()) {
+  const double pi = std::acos(-1.0);
+  TriMesh t;
+  t.V.resize(n * m, 3);
+  t.F.resize(2 * n * m, 3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double u = 2 * pi * i / n, v = 2 * pi * j / m;
+      t.V.row(i * m + j) = at + Eigen::RowVector3d((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+      const int a = i * m + j, b = (i + 1) % n * m + j, c = (i + 1) % n * m + (j + 1) % m, d = i * m + (j + 1) % m;
+      t.F.row(2 * (i * m + j)) << a, b, c;
+      t.F.row(2 * (i * m + j) + 1) << a, c, d;
+    }
+  return t;
 }
 
 inline std::string shared_dir() { return HEXMAG_SHARED_DIR; }

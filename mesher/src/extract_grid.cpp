@@ -494,6 +494,40 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
           }
         }
   }
+  // Closing the core's concave steps (GridParams::fill_outside).  Each round looks at the core
+  // as the round before left it, so the order of the cells does not matter.
+  if (p.fill_outside >= 0) {
+    const auto straddles_gap = [&](int i, int j, int k) {
+      for (int a = 0; a < 8; ++a)
+        for (int b = a + 1; b < 8; ++b) {
+          const auto& ca = kLatticeCorner[a];
+          const auto& cb = kLatticeCorner[b];
+          if (sd[g.vertex(i + ca[0], j + ca[1], k + ca[2])] <= 0 || sd[g.vertex(i + cb[0], j + cb[1], k + cb[2])] <= 0) continue;
+          const Eigen::Vector3d xa = g.point(i + ca[0], j + ca[1], k + ca[2]);
+          const Eigen::Vector3d d = g.point(i + cb[0], j + cb[1], k + cb[2]) - xa;
+          if (tree.ray_hit(xa, d.normalized(), d.norm()) > 0) return true;
+        }
+      return false;
+    };
+    for (int round = 0; round < 3; ++round) {
+      std::vector<char> next = core;
+      long long added = 0;
+      for (int k = 1; k + 1 < g.n[2]; ++k)
+        for (int j = 1; j + 1 < g.n[1]; ++j)
+          for (int i = 1; i + 1 < g.n[0]; ++i) {
+            const long long c0 = g.cell(i, j, k);
+            if (core[c0] || cell_depth(i, j, k) < -p.fill_outside) continue;
+            const int neighbours = core[g.cell(i - 1, j, k)] + core[g.cell(i + 1, j, k)] + core[g.cell(i, j - 1, k)] +
+                                   core[g.cell(i, j + 1, k)] + core[g.cell(i, j, k - 1)] + core[g.cell(i, j, k + 1)];
+            if (neighbours < 3 || straddles_gap(i, j, k)) continue;
+            next[c0] = 1;
+            ++added;
+          }
+      core.swap(next);
+      out.filled_cells += added;
+      if (added == 0) break;
+    }
+  }
   // manifold repair: at every lattice vertex whose 2x2x2 block is non-manifold, add the missing
   // cell of that block lying deepest inside; repeat until no vertex needs it
   for (int round = 0;; ++round) {
@@ -579,10 +613,14 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
   std::unordered_map<long long, int> vid;
   std::vector<Eigen::Vector3d> pts;
   std::vector<std::array<int, 8>> hexes;
+  std::vector<float> depth;  // sd of each point
   auto lattice = [&](int i, int j, int k) {
     const long long key = g.vertex(i, j, k);
     auto [it, fresh] = vid.emplace(key, static_cast<int>(pts.size()));
-    if (fresh) pts.push_back(g.point(i, j, k));
+    if (fresh) {
+      pts.push_back(g.point(i, j, k));
+      depth.push_back(sd[key]);
+    }
     return it->second;
   };
   for (int k = 0; k < g.n[2]; ++k)
@@ -624,6 +662,13 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
     for (int w : ring[v]) s += normal[w].normalized();
     smooth[v] = s.normalized();
   }
+  // after the closing, no padding hex thinner than core_offset where a filled cell reaches out
+  if (p.fill_outside >= 0)
+    for (const auto& [v, n] : smooth)
+      if (depth[v] < p.core_offset) {
+        pts[v] -= (p.core_offset - depth[v]) * g.h * n;
+        ++out.pulled_in;
+      }
   const FeatureEdges creases(surface);
   std::map<int, int> projected;  // core boundary vertex -> its outer vertex
   std::map<int, char> feature_of;  // outer vertex -> 1 crease, 2 corner
@@ -706,6 +751,10 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
     stats->add("feature_vertices", static_cast<double>(out.feature_vertices));
     stats->add("pillow_hexes", static_cast<double>(out.pillow_hexes));
     if (p.pillow_patches) stats->add("relabelled_quads", static_cast<double>(out.relabelled_quads));
+    if (p.fill_outside >= 0) {
+      stats->add("filled_cells", static_cast<double>(out.filled_cells));
+      stats->add("pulled_in", static_cast<double>(out.pulled_in));
+    }
   }
   return {};
 }

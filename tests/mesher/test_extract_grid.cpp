@@ -253,3 +253,53 @@ TEST(ExtractGrid, NoCoreCellBridgesAGapNarrowerThanAnElement) {
   EXPECT_GT(g.detached_cells, 0);
   for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) EXPECT_LT(g.mesh.V(v, 0), 1 + gap / 2) << "vertex " << v << " beyond the gap";
 }
+
+// The closing of the core's concave steps (GridParams::fill_outside), on a torus whose tube is
+// about six elements across: the grid's core is a staircase round the tube.  Filled cells reach
+// at most fill_outside elements out, and their corners are pulled back in, so every vertex
+// off the surface stays inside the torus; the padding over the closed core is more regular, and
+// the optimized mesh's average scaled Jacobian is higher than without the closing.
+TEST(ExtractGrid, ClosingTheCoresConcaveStepsRaisesTheAverage) {
+  const double R = 1.0, r = 0.3;
+  const TriMesh s = test::torus(R, r, 96, 32);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  double average[2] = {0, 0};
+  for (const int fill : {0, 1}) {
+    SCOPED_TRACE(fill ? "closed" : "as selected");
+    GridParams p;
+    p.target_hexes = 1500;
+    p.fill_outside = fill ? 0.2 : -1;
+    GridHexMesh g;
+    const Status st = extract_grid(t, s, p, g);
+    ASSERT_TRUE(st.ok()) << st.message();
+    if (!fill) {
+      EXPECT_EQ(g.filled_cells, 0);
+      EXPECT_EQ(g.pulled_in, 0);
+    } else {
+      EXPECT_GT(g.filled_cells, 0);
+      EXPECT_GE(g.pulled_in, g.filled_cells / 4);
+    }
+    // depth below the torus surface of every vertex off it (the tube's radius minus the
+    // distance to its centre circle)
+    double least = 1e9;
+    for (Eigen::Index v = 0; v < g.mesh.V.rows(); ++v) {
+      if (g.on_surface[v]) continue;
+      const Eigen::Vector3d x = g.mesh.V.row(v).transpose();
+      const double ring = std::hypot(x.x(), x.y()) - R;
+      least = std::min(least, r - std::hypot(ring, x.z()));
+    }
+    EXPECT_GT(least, 0.03 * g.h) << "a core vertex outside or on the surface";
+    RecordProperty(fill ? "closed_least_depth_h" : "least_depth_h", std::to_string(least / g.h));
+    HexMesh m = g.mesh;
+    OptimizeReport o;
+    const Status os = optimize_hex(s, g.on_surface, g.feature, g.labels, OptimizeParams{}, m, &o);
+    ASSERT_TRUE(os.ok()) << os.message();
+    EXPECT_EQ(o.inverted_after, 0);
+    EXPECT_GT(o.min_sj_after, 0.3);
+    average[fill] = o.avg_sj_after;
+    RecordProperty(fill ? "closed_avg_sj" : "avg_sj", std::to_string(o.avg_sj_after));
+    RecordProperty(fill ? "closed_filled_cells" : "filled_cells", std::to_string(g.filled_cells));
+  }
+  EXPECT_GT(average[1], average[0] + 0.005);
+}

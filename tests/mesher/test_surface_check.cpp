@@ -24,23 +24,6 @@ TriMesh two_boxes(double gap) {
   return m;
 }
 
-// A torus of radii R and r as an n x m grid of quads, each split into two triangles, outward.
-TriMesh torus(double R, double r, int n, int m, const Eigen::RowVector3d& at = Eigen::RowVector3d::Zero()) {
-  const double pi = std::acos(-1.0);
-  TriMesh t;
-  t.V.resize(n * m, 3);
-  t.F.resize(2 * n * m, 3);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double u = 2 * pi * i / n, v = 2 * pi * j / m;
-      t.V.row(i * m + j) = at + Eigen::RowVector3d((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
-      const int a = i * m + j, b = (i + 1) % n * m + j, c = (i + 1) % n * m + (j + 1) % m, d = i * m + (j + 1) % m;
-      t.F.row(2 * (i * m + j)) << a, b, c;
-      t.F.row(2 * (i * m + j) + 1) << a, c, d;
-    }
-  return t;
-}
-
 Status check(TriMesh& s, SurfaceReport* r = nullptr, StageStats* st = nullptr) {
   return check_surface("in.off", s, SurfaceCheckParams{}, r, st);
 }
@@ -202,11 +185,11 @@ TEST(SurfaceCheck, PublicModelsPass) {
 
 TEST(SurfaceGenus, CountsTheHandles) {
   EXPECT_EQ(surface_genus(test::box_surface().F), 0);
-  const TriMesh t = torus(1.0, 0.3, 24, 12);
+  const TriMesh t = test::torus(1.0, 0.3, 24, 12);
   EXPECT_EQ(surface_genus(t.F), 1);
   // two tori apart: the handles of both components
   TriMesh two;
-  const TriMesh u = torus(1.0, 0.3, 16, 8, Eigen::RowVector3d(5, 0, 0));
+  const TriMesh u = test::torus(1.0, 0.3, 16, 8, Eigen::RowVector3d(5, 0, 0));
   two.V.resize(t.V.rows() + u.V.rows(), 3);
   two.V << t.V, u.V;
   two.F.resize(t.F.rows() + u.F.rows(), 3);

@@ -32,6 +32,14 @@ struct GridParams {
   /// direction can run along boundary edges; the crease and corner vertices then come from the
   /// patches instead of the parallelogram completion.  No effect on a surface without creases.
   bool pillow_patches = false;
+  /// Closing of the core's concave steps (off when negative).  A cell with three or more core
+  /// face-neighbours whose corners lie at most this many h outside joins the core, in rounds,
+  /// unless a segment between two of its inside corners crosses the surface (a gap).  Then each
+  /// core boundary vertex shallower than core_offset is pulled in along its core normal by what
+  /// it lacks.  A staircase core puts a convex and a concave core corner on one padding quad:
+  /// on the knot at 10,000 hexes those padding hexes average 0.64 against 0.87 for the padding
+  /// on flat core (see bench/README.md, session 30).
+  double fill_outside = -1;
 };
 
 struct GridHexMesh {
@@ -53,6 +61,8 @@ struct GridHexMesh {
   long long repaired_cells = 0;  ///< cells added or removed to make the core manifold
   long long detached_cells = 0;  ///< core cells dropped for lying apart from its largest part
   long long cut_cells = 0;       ///< cells with every corner deep enough kept out of the core because the surface crosses them
+  long long filled_cells = 0;    ///< cells the closing of concave steps (fill_outside) added
+  long long pulled_in = 0;       ///< core boundary vertices then pulled in to core_offset
 };
 
 /// Corner c (VTK order) of lattice cell (i, j, k) as offsets from (i, j, k).
