@@ -25,6 +25,17 @@ TriMesh join(const TriMesh& a, const TriMesh& b, const Eigen::RowVector3d& shift
   return s;
 }
 
+// The grid's mesh optimized: valid, with a least scaled Jacobian over 0.3.
+OptimizeReport optimized(const GridHexMesh& g, const TriMesh& s) {
+  HexMesh m = g.mesh;
+  OptimizeReport r;
+  const Status o = optimize_hex(s, g.on_surface, g.feature, g.labels, OptimizeParams{}, m, &r);
+  EXPECT_TRUE(o.ok()) << o.message();
+  EXPECT_EQ(r.inverted_after, 0);
+  EXPECT_GT(r.min_sj_after, 0.3);
+  return r;
+}
+
 }  // namespace
 
 TEST(TriangleTree, RayHitsTheNearestTriangle) {
@@ -63,12 +74,7 @@ TEST(ExtractGrid, SphereGivesAManifoldMeshWithItsSurfaceOnTheSphere) {
     }
   }
   // then the optimizer leaves no inverted element, and a usable minimum
-  HexMesh m = g.mesh;
-  OptimizeReport r;
-  const Status o = optimize_hex(s, g.on_surface, g.feature, g.labels, OptimizeParams{}, m, &r);
-  EXPECT_TRUE(o.ok()) << o.message();
-  EXPECT_EQ(r.inverted_after, 0);
-  EXPECT_GT(r.min_sj_after, 0.3);
+  const OptimizeReport r = optimized(g, s);
   EXPECT_GT(r.avg_sj_after, 0.85);
   RecordProperty("min_sj", std::to_string(r.min_sj_after));
   RecordProperty("avg_sj", std::to_string(r.avg_sj_after));
@@ -291,12 +297,7 @@ TEST(ExtractGrid, ClosingTheCoresConcaveStepsRaisesTheAverage) {
     }
     EXPECT_GT(least, 0.03 * g.h) << "a core vertex outside or on the surface";
     RecordProperty(fill ? "closed_least_depth_h" : "least_depth_h", std::to_string(least / g.h));
-    HexMesh m = g.mesh;
-    OptimizeReport o;
-    const Status os = optimize_hex(s, g.on_surface, g.feature, g.labels, OptimizeParams{}, m, &o);
-    ASSERT_TRUE(os.ok()) << os.message();
-    EXPECT_EQ(o.inverted_after, 0);
-    EXPECT_GT(o.min_sj_after, 0.3);
+    const OptimizeReport o = optimized(g, s);
     average[fill] = o.avg_sj_after;
     RecordProperty(fill ? "closed_avg_sj" : "avg_sj", std::to_string(o.avg_sj_after));
     RecordProperty(fill ? "closed_filled_cells" : "filled_cells", std::to_string(g.filled_cells));
