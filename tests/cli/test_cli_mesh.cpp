@@ -96,6 +96,26 @@ TEST(CliMesh, NoRoiGivesAUniformMesh) {
   }
 }
 
+// --core-fill reaches the grid extractor: its stage counts the cells filled and the vertices
+// pulled in, and the mesh is valid; without it the stage has no such figure.
+TEST(CliMesh, CoreFillClosesTheCoresStepsOnlyWhenAsked) {
+  for (const bool fill : {false, true}) {
+    const nlohmann::json j = mesh_report(fill ? "bear_fill" : "bear_nofill", model("bear"),
+                                         std::string("--target-hex 3000 --roi none --refine-distance 0") + (fill ? " --core-fill 0.2" : ""));
+    ASSERT_TRUE(j.contains("quality"));
+    EXPECT_TRUE(j["success"].get<bool>());
+    EXPECT_EQ(j["quality"]["inverted_count"].get<long long>(), 0);
+    const auto stage = std::find_if(j["stages"].begin(), j["stages"].end(), [](const nlohmann::json& s) { return s["name"] == "extract grid"; });
+    ASSERT_NE(stage, j["stages"].end());
+    const auto& sizes = (*stage)["sizes"];
+    EXPECT_EQ(sizes.contains("filled_cells"), fill);
+    if (fill) {
+      EXPECT_GT(sizes["filled_cells"].get<double>(), 0);
+      EXPECT_GT(sizes["pulled_in"].get<double>(), 0);
+    }
+  }
+}
+
 // --retry-below 1: every valid mesh is followed by the shifted lattice's, and the one with the
 // greater least scaled Jacobian is kept.
 TEST(CliMesh, TheShiftedLatticesMeshIsKeptOnlyWhenItIsBetter) {
@@ -223,6 +243,8 @@ TEST(CliMesh, BadOptionsAreUsageErrors) {
   EXPECT_EQ(run("mesh " + model("bear") + " --refine-distance -1").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --refine-max 0.5").code, 2);
   EXPECT_EQ(run("mesh " + model("bear") + " --refine-rounds -1").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --core-fill 2").code, 2);
+  EXPECT_EQ(run("mesh " + model("bear") + " --core-fill nan").code, 2);
   const CliRun c = run("mesh " + test::tmp_path("missing.off"));
   EXPECT_EQ(c.code, 1);
   EXPECT_NE(c.err.find("missing.off"), std::string::npos);
