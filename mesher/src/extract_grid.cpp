@@ -469,46 +469,36 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
   // segment between two of its corners (an edge, a face or body diagonal) crosses the surface.
   // Such a cell is cut: it is not core, and the manifold repair takes it only when no other cell
   // of the block will do.  Only cells with a corner within sqrt(3) h of the surface can be cut.
-  std::vector<char> cut(g.cells(), 0);
-  {
-    std::vector<std::array<int, 2>> segs;
+  // whether a segment between two corners of cell (i, j, k) whose signed distances both exceed
+  // `above` crosses the surface
+  const auto crosses_surface = [&](int i, int j, int k, float above) {
     for (int a = 0; a < 8; ++a)
-      for (int b = a + 1; b < 8; ++b) segs.push_back({a, b});
-    for (int k = 0; k < g.n[2]; ++k)
-      for (int j = 0; j < g.n[1]; ++j)
-        for (int i = 0; i < g.n[0]; ++i) {
-          const long long c0 = g.cell(i, j, k);
-          const float depth = cell_depth(i, j, k);
-          if (depth < 0 || depth > 1.74f) continue;
-          for (const auto& [a, b] : segs) {
-            const Eigen::Vector3d xa = g.point(i + kLatticeCorner[a][0], j + kLatticeCorner[a][1], k + kLatticeCorner[a][2]);
-            const Eigen::Vector3d d = g.point(i + kLatticeCorner[b][0], j + kLatticeCorner[b][1], k + kLatticeCorner[b][2]) - xa;
-            if (tree.ray_hit(xa, d.normalized(), d.norm()) > 0) {
-              cut[c0] = 1;
-              break;
-            }
-          }
-          if (cut[c0] && core[c0]) {
-            core[c0] = 0;
-            ++out.cut_cells;
-          }
+      for (int b = a + 1; b < 8; ++b) {
+        const auto& ca = kLatticeCorner[a];
+        const auto& cb = kLatticeCorner[b];
+        if (sd[g.vertex(i + ca[0], j + ca[1], k + ca[2])] <= above || sd[g.vertex(i + cb[0], j + cb[1], k + cb[2])] <= above) continue;
+        const Eigen::Vector3d xa = g.point(i + ca[0], j + ca[1], k + ca[2]);
+        const Eigen::Vector3d d = g.point(i + cb[0], j + cb[1], k + cb[2]) - xa;
+        if (tree.ray_hit(xa, d.normalized(), d.norm()) > 0) return true;
+      }
+    return false;
+  };
+  std::vector<char> cut(g.cells(), 0);
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i) {
+        const long long c0 = g.cell(i, j, k);
+        const float depth = cell_depth(i, j, k);
+        if (depth < 0 || depth > 1.74f) continue;
+        cut[c0] = crosses_surface(i, j, k, -std::numeric_limits<float>::infinity());
+        if (cut[c0] && core[c0]) {
+          core[c0] = 0;
+          ++out.cut_cells;
         }
-  }
+      }
   // Closing the core's concave steps (GridParams::fill_outside).  Each round looks at the core
   // as the round before left it, so the order of the cells does not matter.
   if (p.fill_outside >= 0) {
-    const auto straddles_gap = [&](int i, int j, int k) {
-      for (int a = 0; a < 8; ++a)
-        for (int b = a + 1; b < 8; ++b) {
-          const auto& ca = kLatticeCorner[a];
-          const auto& cb = kLatticeCorner[b];
-          if (sd[g.vertex(i + ca[0], j + ca[1], k + ca[2])] <= 0 || sd[g.vertex(i + cb[0], j + cb[1], k + cb[2])] <= 0) continue;
-          const Eigen::Vector3d xa = g.point(i + ca[0], j + ca[1], k + ca[2]);
-          const Eigen::Vector3d d = g.point(i + cb[0], j + cb[1], k + cb[2]) - xa;
-          if (tree.ray_hit(xa, d.normalized(), d.norm()) > 0) return true;
-        }
-      return false;
-    };
     for (int round = 0; round < 3; ++round) {
       std::vector<char> next = core;
       long long added = 0;
@@ -519,7 +509,7 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
             if (core[c0] || cell_depth(i, j, k) < -p.fill_outside) continue;
             const int neighbours = core[g.cell(i - 1, j, k)] + core[g.cell(i + 1, j, k)] + core[g.cell(i, j - 1, k)] +
                                    core[g.cell(i, j + 1, k)] + core[g.cell(i, j, k - 1)] + core[g.cell(i, j, k + 1)];
-            if (neighbours < 3 || straddles_gap(i, j, k)) continue;
+            if (neighbours < 3 || crosses_surface(i, j, k, 0.f)) continue;  // a gap between inside corners
             next[c0] = 1;
             ++added;
           }
