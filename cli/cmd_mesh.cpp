@@ -87,8 +87,11 @@ int cmd_mesh(int argc, char** argv) {
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
       .option("core-fill", "F",
-              "experimental: close the core's concave steps: a grid cell with three or more core neighbours whose corners lie at most F elements outside joins the core, and the core's shallow vertices are pulled in to --core-offset; more regular padding (the knot at 10,000 hexes: average 0.846 -> 0.867), but fandisk and anchor lose least scaled Jacobian and Hausdorff distance, see bench/README.md, session 30 (negative: off)",
+              "close the core's concave steps in every grid mesh: a grid cell with three or more core neighbours whose corners lie at most F elements outside joins the core, and the core's shallow vertices are pulled in to --core-offset; more regular padding (the knot at 10,000 hexes: average 0.846 -> 0.867), but made everywhere fandisk and anchor lose least scaled Jacobian and Hausdorff distance, see bench/README.md, session 30 (negative: only as --fill-below says)",
               "-1")
+      .option("fill-below", "F",
+              "a valid grid mesh whose mean scaled Jacobian is under F is made again with the core's concave steps closed (--core-fill 0.2), and that mesh is kept when it is valid, its mean greater, its least no lower (or at least --retry-below) and its genus no farther from the input's (0: no second mesh)",
+              "0.85")
       .option("lattice-shift", "F", "the grid's lattice moved by F elements along its axes (-0.5 to 0.5); without it the centred lattice is tried first, then the one shifted by 0.5 when a hex stays inverted or the least scaled Jacobian is under --retry-below", "0")
       .option("retry-below", "F", "a valid grid mesh whose least scaled Jacobian is under F is followed by the shifted lattice, and the better mesh is kept (0: no retry)", "0.3")
       .option("slide-rounds", "N", "optimization rounds of the grid's mesh with the surface vertices sliding on the surface (the polycube's mesh has none: see --polish-rounds)", "3")
@@ -122,6 +125,7 @@ int cmd_mesh(int argc, char** argv) {
   gp.fill_outside = args.number("core-fill", -1.0, 1.0);
   const double lattice_shift = args.number("lattice-shift", -0.5, 0.5);
   const double retry_below = args.number("retry-below", 0.0, 1.0);
+  const double fill_below = args.number("fill-below", 0.0, 1.0);
   if (args.str("grid-axes") != "principal" && args.str("grid-axes") != "xyz")
     throw UsageError("--grid-axes: 'principal' or 'xyz' expected, not '" + args.str("grid-axes") + "'");
   gp.principal_axes = args.str("grid-axes") == "principal";
@@ -211,6 +215,7 @@ int cmd_mesh(int argc, char** argv) {
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   if (args.has("lattice-shift")) pp.grid_shifts = {lattice_shift};
   pp.grid_retry_below = retry_below;
+  pp.grid_fill_below = fill_below;
   if (args.has("band")) pp.polycube_band = opts.surface.band;
   PipelineResult res;
   if (!(s = run_pipeline(seg, pp, res, &stages, progress))) return fail(s);
@@ -303,6 +308,7 @@ int cmd_mesh(int argc, char** argv) {
                    {"hex_count_asked", gp.target_hexes},
                    {"core_offset", res.core_offset},
                    {"lattice_shift", res.grid_shift},
+                   {"core_fill", res.core_fill},
                    {"distance_refinement", {{"target_permille", rp.target_permille}, {"rounds", refined.rounds}, {"kept", refined.kept},
                                             {"hausdorff_before", refined.before}, {"hausdorff_after", refined.after}}},
                    {"success", opt.ok() && q.inverted_count == 0},

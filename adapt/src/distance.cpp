@@ -147,7 +147,7 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     vm.rois = base.rois;
     PipelineResult next;
     next.vm = std::move(vm);
-    // the core offset and lattice shift of the first mesh, given up as soon as hexes stay
+    // the core offset, lattice shift and closing of the first mesh, given up as soon as hexes stay
     // inverted in the magnified space: a remeshing that needs another lattice is not worth its
     // time (the elephant's and fandisk's second lattices, 20 s each for nothing; the meshes
     // kept, bear's and bunny00's, came from the first)
@@ -155,6 +155,8 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     pp.extractor = "grid";
     pp.core_offsets = {res.core_offset};
     pp.grid_shifts = {res.grid_shift};
+    pp.grid.fill_outside = res.core_fill;  // the first mesh's closing or none, not a second candidate
+    pp.grid_fill_below = 0;
     pp.grid_give_up_last = true;
     const size_t first = st.size();
     s = run_pipeline_on(seg, pp, next, &st, progress);

@@ -430,7 +430,9 @@ static Status extract_once(const TetMesh& tets, const TriMesh& surface, const Gr
   Grid g;
   g.axes = R;
   // element size: the core plus padding holds about target_hexes elements of volume h^3
-  g.h = p.h > 0 ? p.h : std::cbrt(total / static_cast<double>(std::max<long long>(p.target_hexes, 1)));
+  g.h = p.h > 0         ? p.h
+        : p.h_start > 0 ? p.h_start
+                        : std::cbrt(total / static_cast<double>(std::max<long long>(p.target_hexes, 1)));
   const Eigen::MatrixX3d local = (tets.V.rowwise() - c.transpose()) * R;
   const Eigen::Vector3d lo = local.colwise().minCoeff().transpose(), hi = local.colwise().maxCoeff().transpose();
   for (int a = 0; a < 3; ++a) {

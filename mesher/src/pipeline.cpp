@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 
+#include "hexmag/aabb.h"
 #include "hexmag/map_back.h"
 #include "hexmag/quality.h"
 
@@ -61,6 +63,81 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   out.polycube_failure = failure;
   return after_polycube(failure, s);
 }
+
+namespace {
+
+// PipelineParams::grid_fill_below: out holds a valid grid mesh; when its mean scaled Jacobian is
+// under the bound, the mesh with the core's concave steps closed is made at the same core offset
+// and lattice shift, and kept if it is better.  `finish` optimizes, maps back and optimizes out's
+// grid mesh (false: given up in the magnified space), and sets s when a stage fails outright.
+template <class Finish, class Say>
+Status close_the_core(const Segmentation& seg, const PipelineParams& p, PipelineResult& out, std::vector<StageStats>& st,
+                      Status& s, Finish& finish, Say& say) {
+  const Eigen::VectorXd sj = scaled_jacobian(out.mesh);
+  const double mean = sj.mean(), least = sj.minCoeff();
+  if (mean >= p.grid_fill_below) return {};
+  const long long genus_in = surface_genus(seg.surface.F);
+  const auto genus_miss = [&](const HexMesh& m) { return std::llabs(surface_genus(hex_boundary_surface(m).F) - genus_in); };
+  char why[240];
+  std::snprintf(why, sizeof why, "the mean scaled Jacobian is %.4f, under %g: the mesh is made again with the core's concave steps closed",
+                mean, p.grid_fill_below);
+  st.back().warn(why);
+  GridHexMesh first_grid = out.grid;
+  HexMesh first_mesh = out.mesh;
+  const long long first_miss = genus_miss(first_mesh);
+  GridParams gp = p.grid;
+  gp.core_offset = out.core_offset;
+  gp.shift = out.grid_shift;
+  gp.fill_outside = p.grid_fill;
+  if (gp.h == 0) gp.h_start = out.grid.h;  // the closing adds a few per cent of cells
+  say("extracting the hex mesh with the core's concave steps closed");
+  StageStats ex("extract grid (closed core)");
+  Status e = extract_grid(out.vm.deformed, out.deformed_surface, gp, out.grid, &ex);
+  ex.add("core_offset", gp.core_offset);
+  ex.add("shift", gp.shift);
+  st.push_back(ex);
+  std::string verdict;
+  if (e) {
+    const size_t first = st.size();
+    out.optimized = Status::error("not optimized");
+    const bool done = finish("the core closed", true, p.optimize, true);
+    for (size_t i = first; i < st.size(); ++i) st[i].name += " (closed core)";
+    if (!s) {
+      verdict = s.message();
+      s = Status{};
+    } else if (!done || !out.optimized) {
+      verdict = "its mesh keeps hexes inverted";
+    } else {
+      const Eigen::VectorXd sj2 = scaled_jacobian(out.mesh);
+      const double mean2 = sj2.mean(), least2 = sj2.minCoeff();
+      const long long miss2 = genus_miss(out.mesh);
+      // with a count asked, no farther from it than the first mesh or the tolerance
+      const auto off_count = [&](const HexMesh& m) {
+        return std::abs(static_cast<double>(m.H.rows()) / static_cast<double>(std::max<long long>(p.grid.target_hexes, 1)) - 1);
+      };
+      const bool counted = p.grid.h > 0 || off_count(out.mesh) <= std::max(p.grid.tol_hexes, off_count(first_mesh));
+      std::snprintf(why, sizeof why, "%.3f / %.4f, the boundary's genus %lld from the input's, %lld hexes", least2, mean2, miss2,
+                    static_cast<long long>(out.mesh.H.rows()));
+      if (mean2 > mean && least2 >= std::min(least, p.grid_retry_below) && miss2 <= first_miss && counted) {
+        out.core_fill = gp.fill_outside;
+        st.back().warn(std::string("the mesh with the core closed is kept: ") + why);
+        return {};
+      }
+      verdict = std::string("its mesh is no better: ") + why;
+    }
+  } else {
+    verdict = e.message();
+  }
+  std::snprintf(why, sizeof why, "the first mesh is kept (%.3f / %.4f, genus %lld from the input's, %lld hexes): ", least, mean,
+                first_miss, static_cast<long long>(first_mesh.H.rows()));
+  st.back().warn(why + verdict);
+  out.grid = std::move(first_grid);
+  out.mesh = std::move(first_mesh);
+  out.optimized = Status{};
+  return {};
+}
+
+}  // namespace
 
 Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, PipelineResult& out,
                        std::vector<StageStats>* stages, const std::function<void(const char*)>& progress) {
@@ -207,6 +284,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     st.push_back(ex);
     out.core_offset = gp.core_offset;
     out.grid_shift = gp.shift;
+    out.core_fill = gp.fill_outside;
     const bool last = a + 1 == attempts, last_shift = (a + 1) % shifts == 0;
     char what[160];
     std::snprintf(what, sizeof what, "core offset %g and lattice shift %g: trying %s", gp.core_offset, gp.shift,
@@ -234,6 +312,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     st.back().warn("the mesh of lattice shift " + std::to_string(out.grid_shift) + " is kept (least scaled Jacobian " +
                    std::to_string(kept->least) + ")");
   }
+  if (out.optimized && p.grid_fill_below > 0 && p.grid.fill_outside < 0) return close_the_core(seg, p, out, st, s, finish, say);
   return {};
 }
 

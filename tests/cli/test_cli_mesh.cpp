@@ -116,6 +116,42 @@ TEST(CliMesh, CoreFillClosesTheCoresStepsOnlyWhenAsked) {
   }
 }
 
+// --fill-below 1: every valid grid mesh is made again with the core's concave steps closed, and
+// the one kept is the better (the report's core_fill names it); --fill-below 0: no second mesh.
+TEST(CliMesh, TheClosedCoresMeshIsKeptOnlyWhenItIsBetter) {
+  for (const char* below : {"0", "1"}) {
+    SCOPED_TRACE(std::string("--fill-below ") + below);
+    const nlohmann::json j = mesh_report(std::string("bear_fill_below_") + below, model("bear"),
+                                         std::string("--target-hex 2000 --roi none --refine-distance 0 --fill-below ") + below);
+    ASSERT_TRUE(j.contains("quality"));
+    EXPECT_TRUE(j["success"].get<bool>());
+    std::vector<double> mean, least;
+    double filled = -1;
+    for (const auto& st : j["stages"]) {
+      if (st["name"] == "extract grid (closed core)") filled = st["sizes"]["filled_cells"].get<double>();
+      if (st["name"] == "optimize" || st["name"] == "optimize (closed core)") {
+        mean.push_back(st["sizes"]["avg_sj"].get<double>());
+        least.push_back(st["sizes"]["min_sj"].get<double>());
+      }
+    }
+    const double avg = j["quality"]["avg_scaled_jacobian"].get<double>();
+    if (below[0] == '0') {
+      EXPECT_EQ(filled, -1) << "a closed core made with --fill-below 0";
+      ASSERT_EQ(mean.size(), 1u);
+      EXPECT_EQ(j["core_fill"].get<double>(), -1);
+      continue;
+    }
+    EXPECT_GT(filled, 0);
+    ASSERT_EQ(mean.size(), 2u);
+    const bool closed = j["core_fill"].get<double>() == 0.2;
+    EXPECT_NEAR(avg, mean[closed ? 1 : 0], 1e-9) << "the report's core_fill names the mesh kept";
+    EXPECT_GE(avg, mean[0]);
+    if (closed) EXPECT_GE(least[1], std::min(least[0], 0.3));
+    RecordProperty("first_avg_sj", std::to_string(mean[0]));
+    RecordProperty("closed_avg_sj", std::to_string(mean[1]));
+  }
+}
+
 // --retry-below 1: every valid mesh is followed by the shifted lattice's, and the one with the
 // greater least scaled Jacobian is kept.
 TEST(CliMesh, TheShiftedLatticesMeshIsKeptOnlyWhenItIsBetter) {

@@ -18,6 +18,9 @@ struct GridParams {
   double h = 0;               ///< element size (0: from target_hexes)
   long long target_hexes = 10000;  ///< element count aimed at when h = 0 (core and padding)
   double tol_hexes = 0.05;          ///< with h = 0, the count is corrected to within this fraction of it
+  /// With h = 0, the element size of the first extraction, which the count then corrects (0:
+  /// (volume / target_hexes)^(1/3)); a mesh made again in another way starts from the first's.
+  double h_start = 0;
   /// A cell joins the core when all its corners lie inside, at least this many h from the surface:
   /// the padding layer is then between core_offset and about 1 + core_offset elements thick.
   double core_offset = 0.1;

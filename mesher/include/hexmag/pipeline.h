@@ -34,6 +34,18 @@ struct PipelineParams {
   /// shifted lattice at the same core offset, and the mesh with the greater least scaled
   /// Jacobian is kept (issue 5's bound; 0: the first valid mesh is kept).
   double grid_retry_below = 0.3;
+  /// A valid grid mesh whose mean scaled Jacobian is under grid_fill_below is made once more at
+  /// the same core offset and lattice shift with the core's concave steps closed
+  /// (GridParams::fill_outside = grid_fill), and that mesh is kept when it is valid, its mean is
+  /// greater, its least is at least the smaller of the first's and grid_retry_below, its
+  /// boundary's genus is no farther from the input's, and with a count asked, its count is within
+  /// grid.tol_hexes of it or no farther than the first's.  The closing raises the average where the
+  /// padding sits over the core's staircase (the knot at 10,000 hexes: 0.846 -> 0.867) but, made
+  /// everywhere, costs other models their least scaled Jacobian or their handles (fandisk 0.430 ->
+  /// 0.339, part's genus 0 -> 1; bench/README.md, session 30), hence a second candidate, not a
+  /// default.  Issue 5's bound; 0: no second mesh.  Not when grid.fill_outside closes already.
+  double grid_fill_below = 0.85;
+  double grid_fill = 0.2;
   /// The last grid attempt may give up in the magnified space too, as the others do, when half
   /// its inverted hexes stay there (its failure is the result either way, found sooner): for a
   /// remeshing whose failure leaves the mesh before (adapt/distance.h).
@@ -84,6 +96,7 @@ struct PipelineResult {
   HexMesh mesh;              ///< the adaptive mesh in the original space
   double core_offset = 0;    ///< the one that was kept (grid extractor)
   double grid_shift = 0;     ///< the lattice shift that was kept (grid extractor)
+  double core_fill = -1;     ///< the GridParams::fill_outside that was kept (grid extractor)
   std::string extractor;     ///< the extractor whose mesh this is: "grid" or "polycube"
   /// Why the polycube extractor was not kept, when it was asked for ("" otherwise).
   std::string polycube_failure;
