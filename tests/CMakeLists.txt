@@ -48,6 +48,7 @@ hexmag_test(test_cli_magnify case cli/test_cli_magnify.cpp LIBS hexmag_mesher nl
 add_dependencies(test_cli_magnify hexmag)
 hexmag_test(test_map_back unit mesher/test_map_back.cpp LIBS hexmag_mesher)
 hexmag_test(test_extract_grid unit mesher/test_extract_grid.cpp LIBS hexmag_mesher)
+hexmag_test(test_pipeline unit mesher/test_pipeline.cpp LIBS hexmag_mesher)
 hexmag_test(test_cli_mesh case cli/test_cli_mesh.cpp LIBS hexmag_mesher nlohmann_json::nlohmann_json
             FILTER "-*Slow*")
 add_dependencies(test_cli_mesh hexmag)
