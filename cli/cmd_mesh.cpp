@@ -90,7 +90,7 @@ int cmd_mesh(int argc, char** argv) {
               "close the core's concave steps in every grid mesh: a grid cell with three or more core neighbours whose corners lie at most F elements outside joins the core, and the core's shallow vertices are pulled in to --core-offset; more regular padding (the knot at 10,000 hexes: average 0.846 -> 0.867), but made everywhere fandisk and anchor lose least scaled Jacobian and Hausdorff distance, see bench/README.md, session 30 (negative: only as --fill-below says)",
               "-1")
       .option("fill-below", "F",
-              "a valid grid mesh whose mean scaled Jacobian is under F is made again with the core's concave steps closed (--core-fill 0.2), and that mesh is kept when it is valid, its mean greater, its least no lower (or at least --retry-below) and its genus no farther from the input's (0: no second mesh)",
+              "a valid grid mesh whose mean scaled Jacobian is under F is made again with the core's concave steps closed (--core-fill 0.2), and that mesh is kept when it is valid, its mean greater, its least no lower than the first's or --retry-below (the smaller), its genus no farther from the input's and its count no farther from --target-hex than 5% or the first's (0: no second mesh)",
               "0.85")
       .option("lattice-shift", "F", "the grid's lattice moved by F elements along its axes (-0.5 to 0.5); without it the centred lattice is tried first, then the one shifted by 0.5 when a hex stays inverted or the least scaled Jacobian is under --retry-below", "0")
       .option("retry-below", "F", "a valid grid mesh whose least scaled Jacobian is under F is followed by the shifted lattice, and the better mesh is kept (0: no retry)", "0.3")

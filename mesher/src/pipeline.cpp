@@ -69,13 +69,14 @@ namespace {
 // PipelineParams::grid_fill_below: out holds a valid grid mesh; when its mean scaled Jacobian is
 // under the bound, the mesh with the core's concave steps closed is made at the same core offset
 // and lattice shift, and kept if it is better.  `finish` optimizes, maps back and optimizes out's
-// grid mesh (false: given up in the magnified space), and sets s when a stage fails outright.
+// grid mesh (false: given up in the magnified space), and sets s when a stage fails outright; a
+// failure of the second mesh leaves the first in out, so nothing fails here.
 template <class Finish, class Say>
-Status close_the_core(const Segmentation& seg, const PipelineParams& p, PipelineResult& out, std::vector<StageStats>& st,
+void close_the_core(const Segmentation& seg, const PipelineParams& p, PipelineResult& out, std::vector<StageStats>& st,
                       Status& s, Finish& finish, Say& say) {
   const Eigen::VectorXd sj = scaled_jacobian(out.mesh);
   const double mean = sj.mean(), least = sj.minCoeff();
-  if (mean >= p.grid_fill_below) return {};
+  if (mean >= p.grid_fill_below) return;
   const long long genus_in = surface_genus(seg.surface.F);
   const auto genus_miss = [&](const HexMesh& m) { return std::llabs(surface_genus(hex_boundary_surface(m).F) - genus_in); };
   char why[240];
@@ -121,7 +122,7 @@ Status close_the_core(const Segmentation& seg, const PipelineParams& p, Pipeline
       if (mean2 > mean && least2 >= std::min(least, p.grid_retry_below) && miss2 <= first_miss && counted) {
         out.core_fill = gp.fill_outside;
         st.back().warn(std::string("the mesh with the core closed is kept: ") + why);
-        return {};
+        return;
       }
       verdict = std::string("its mesh is no better: ") + why;
     }
@@ -134,7 +135,6 @@ Status close_the_core(const Segmentation& seg, const PipelineParams& p, Pipeline
   out.grid = std::move(first_grid);
   out.mesh = std::move(first_mesh);
   out.optimized = Status{};
-  return {};
 }
 
 }  // namespace
@@ -312,7 +312,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     st.back().warn("the mesh of lattice shift " + std::to_string(out.grid_shift) + " is kept (least scaled Jacobian " +
                    std::to_string(kept->least) + ")");
   }
-  if (out.optimized && p.grid_fill_below > 0 && p.grid.fill_outside < 0) return close_the_core(seg, p, out, st, s, finish, say);
+  if (out.optimized && p.grid_fill_below > 0 && p.grid.fill_outside < 0) close_the_core(seg, p, out, st, s, finish, say);
   return {};
 }
 
