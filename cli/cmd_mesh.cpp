@@ -83,6 +83,7 @@ int cmd_mesh(int argc, char** argv) {
       .option("polycube-max-inverted", "F",
               "with --extractor polycube: fraction of the tets the polycube may keep inverted, as local folds whose hexes are untangled in the magnified space (the mesh is checked all the same; the magnified bunny00 keeps 17 of 24,722 and meshes at 0.306 / 0.888; see bench/README.md) (0: none)",
               "0.001")
+      .option("polycube-fallback-split", "K", "with --extractor polycube: when the polycube fails, the grid that runs instead splits its hexes by K (see --split), for a structure about K^3 times simpler than the plain grid's (1: the plain grid)", "2")
       .option("report", "FILE", "JSON report (default: OUT with .report.json)")
       .option("grid-axes", "principal|xyz", "orient the grid by the volume's principal axes or along x, y, z", "principal")
       .option("core-offset", "F", "grid cells join the core when their corners are this many elements inside", "0.1")
@@ -93,6 +94,7 @@ int cmd_mesh(int argc, char** argv) {
               "a valid grid mesh whose mean scaled Jacobian is under F is made again with the core's concave steps closed (--core-fill 0.2), and that mesh is kept when it is valid, its mean greater, its least no lower than the first's or --retry-below (the smaller), its genus no farther from the input's and its count no farther from --target-hex than 5% or the first's (0: no second mesh)",
               "0.85")
       .option("lattice-shift", "F", "the grid's lattice moved by F elements along its axes (-0.5 to 0.5); without it the centred lattice is tried first, then the one shifted by 0.5 when a hex stays inverted or the least scaled Jacobian is under --retry-below", "0")
+      .option("split", "K", "grid extractor: the lattice K times coarser, each of its hexes split into K^3, so the mesh keeps about the count asked with the coarse mesh's base complex (K^3 times fewer components, about); 1: no split", "1")
       .option("retry-below", "F", "a valid grid mesh whose least scaled Jacobian is under F is followed by the shifted lattice, and the better mesh is kept (0: no retry)", "0.3")
       .option("slide-rounds", "N", "optimization rounds of the grid's mesh with the surface vertices sliding on the surface (the polycube's mesh has none: see --polish-rounds)", "3")
       .option("polish-rounds", "N", "then, once the grid's mesh is valid, short sliding rounds whose projection may not make a hex under 0.3 worse (the polycube's mesh has 20)", "0")
@@ -123,6 +125,7 @@ int cmd_mesh(int argc, char** argv) {
   gp.target_hexes = args.integer("target-hex", 100, 5000000);
   gp.core_offset = args.number("core-offset", 0.0, 3.0);
   gp.fill_outside = args.number("core-fill", -1.0, 1.0);
+  gp.split = static_cast<int>(args.integer("split", 1, 8));
   const double lattice_shift = args.number("lattice-shift", -0.5, 0.5);
   const double retry_below = args.number("retry-below", 0.0, 1.0);
   const double fill_below = args.number("fill-below", 0.0, 1.0);
@@ -141,7 +144,8 @@ int cmd_mesh(int argc, char** argv) {
   if (polycube_align > 0 && extractor != "polycube") throw UsageError("--polycube-align needs --extractor polycube");
   const int polycube_retry_align = static_cast<int>(args.integer("polycube-retry-align", 0, 100));
   const double polycube_retry_below = args.number("polycube-retry-below", -1.0, 1.0);
-  for (const char* o : {"polycube-retry-align", "polycube-retry-below", "polycube-max-inverted"})
+  const int polycube_fallback_split = static_cast<int>(args.integer("polycube-fallback-split", 1, 8));
+  for (const char* o : {"polycube-retry-align", "polycube-retry-below", "polycube-max-inverted", "polycube-fallback-split"})
     if (args.has(o) && extractor != "polycube") throw UsageError(std::string("--") + o + " needs --extractor polycube");
   adapt::DistanceRefineParams rp;
   rp.target_permille = args.number("refine-distance", 0.0, 1000.0);
@@ -212,6 +216,7 @@ int cmd_mesh(int argc, char** argv) {
   pp.polycube.align.rounds = polycube_align;
   pp.polycube_retry_align = polycube_retry_align;
   pp.polycube_retry_below = polycube_retry_below;
+  pp.polycube_fallback_split = polycube_fallback_split;
   if (args.has("core-offset")) pp.core_offsets = {gp.core_offset};
   if (args.has("lattice-shift")) pp.grid_shifts = {lattice_shift};
   pp.grid_retry_below = retry_below;
@@ -309,6 +314,7 @@ int cmd_mesh(int argc, char** argv) {
                    {"core_offset", res.core_offset},
                    {"lattice_shift", res.grid_shift},
                    {"core_fill", res.core_fill},
+                   {"grid_split", res.grid_split},
                    {"distance_refinement", {{"target_permille", rp.target_permille}, {"rounds", refined.rounds}, {"kept", refined.kept},
                                             {"hausdorff_before", refined.before}, {"hausdorff_after", refined.after}}},
                    {"success", opt.ok() && q.inverted_count == 0},

@@ -19,7 +19,7 @@ function(hexmag_test name label)
   endif()
 endfunction()
 
-hexmag_test(test_hex_topology unit mesher/test_hex_topology.cpp LIBS hexmag_types)
+hexmag_test(test_hex_topology unit mesher/test_hex_topology.cpp LIBS hexmag_mesher)
 hexmag_test(test_io unit mesher/test_io.cpp LIBS hexmag_mesher)
 hexmag_test(test_io_fuzz unit mesher/test_io_fuzz.cpp LIBS hexmag_mesher)
 hexmag_test(test_surface_check unit mesher/test_surface_check.cpp LIBS hexmag_mesher)

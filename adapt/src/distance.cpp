@@ -155,13 +155,21 @@ Status refine_by_distance(const Segmentation& seg, const TriMesh& input, const P
     pp.extractor = "grid";
     pp.core_offsets = {res.core_offset};
     pp.grid_shifts = {res.grid_shift};
+    pp.grid.split = res.grid_split;
     pp.grid.fill_outside = res.core_fill;  // the first mesh's closing or none, not a second candidate
     pp.grid_fill_below = 0;
     pp.grid_give_up_last = true;
     const size_t first = st.size();
     s = run_pipeline_on(seg, pp, next, &st, progress);
     for (size_t i = first; i < st.size(); ++i) st[i].name += suffix;
-    if (!s) return s;
+    if (!s) {
+      // a stage that failed outright (the elephant's core falling apart on the coarse lattice of
+      // --split 2) fails the remeshing, not the mesh kept
+      if (st.size() == first) st.push_back(StageStats("remesh" + suffix));
+      st.back().warn(s.message() + ": the mesh kept stays");
+      s = Status{};
+      break;
+    }
     if (!next.optimized) {
       st.back().warn(next.optimized.message() + ": the mesh kept stays");
       break;

@@ -363,19 +363,101 @@ bool manifold_vertex_block(int mask) {
   return connected(mask) && connected(~mask & 0xff);
 }
 
+namespace {
+
+// GridParams::split: every hex of out split into k^3.  A new vertex is on the surface when it
+// lies on the boundary; one inside a boundary edge whose ends are on creases or corners is put on
+// a crease (the optimizer drops the flag where no crease is near); with patch labels, a new
+// boundary vertex takes the patches its coarse vertices share.
+void split_grid_mesh(int k, GridHexMesh& out) {
+  HexSplit split = split_hexes(out.mesh, k);
+  const HexTopology topo = hex_topology(split.mesh);
+  const size_t nv = static_cast<size_t>(split.mesh.V.rows()), coarse = out.on_surface.size();
+  std::vector<char> on_surface(nv, 0), feature(nv, 0);
+  std::vector<std::vector<int>> patches(out.labels.empty() ? 0 : nv);
+  long long features = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    const std::vector<int>& from = split.support[v];
+    if (v < coarse) {
+      on_surface[v] = out.on_surface[v];
+      feature[v] = out.feature.empty() ? 0 : out.feature[v];
+      if (!patches.empty()) patches[v] = out.labels.vertex_patches[v];
+    } else if (topo.vertex_on_boundary[v]) {
+      on_surface[v] = 1;
+      if (!patches.empty()) {
+        std::vector<int> shared = out.labels.vertex_patches[from[0]];
+        for (size_t i = 1; i < from.size(); ++i) {
+          const std::vector<int>& other = out.labels.vertex_patches[from[i]];
+          std::vector<int> both;
+          std::set_intersection(shared.begin(), shared.end(), other.begin(), other.end(), std::back_inserter(both));
+          if (!both.empty()) shared = std::move(both);
+        }
+        patches[v] = std::move(shared);
+        if (from.size() == 2 && patches[v].size() >= 2) feature[v] = 1;
+      } else if (from.size() == 2 && !out.feature.empty() && out.feature[from[0]] > 0 && out.feature[from[1]] > 0) {
+        feature[v] = 1;
+      }
+    }
+    features += feature[v] > 0;
+  }
+  const long long cube = static_cast<long long>(k) * k * k;
+  out.mesh = std::move(split.mesh);
+  out.on_surface = std::move(on_surface);
+  out.feature = std::move(feature);
+  if (!patches.empty()) out.labels.vertex_patches = std::move(patches);
+  out.core_hexes *= cube;
+  out.padding_hexes *= cube;
+  out.pillow_hexes *= cube;
+  out.feature_vertices = features;
+  out.h /= k;
+}
+
+}  // namespace
+
 Status extract_grid(const TetMesh& tets, const TriMesh& surface, const GridParams& p, GridHexMesh& out,
                     StageStats* stats) {
+  if (p.split < 1 || p.split > 8) return Status::error("grid extraction: split must be 1 to 8, not " + std::to_string(p.split));
+  if (p.split > 1) {
+    const double k = p.split;
+    GridParams q = p;
+    q.split = 1;
+    // a coarse lattice's count moves in larger steps (whole shells of cells), and its
+    // extractions are cheap
+    q.count_corrections = std::max(p.count_corrections, 4);
+    q.h = p.h * k;
+    q.h_start = p.h_start * k;
+    q.target_hexes = std::max<long long>(1, std::llround(static_cast<double>(p.target_hexes) / (k * k * k)));
+    const Status s = extract_grid(tets, surface, q, out, stats);
+    if (!s) return s;
+    split_grid_mesh(p.split, out);
+    if (stats) {
+      const auto set = [&](const char* key, double value) {
+        for (auto& [name, figure] : stats->figures)
+          if (name == key) figure = value;
+      };
+      const Eigen::VectorXd sj = scaled_jacobian(out.mesh);
+      set("min_sj", sj.minCoeff());
+      set("inverted", static_cast<double>((sj.array() <= 0).count()));
+      set("h", out.h);
+      set("core_hexes", static_cast<double>(out.core_hexes));
+      set("padding_hexes", static_cast<double>(out.padding_hexes));
+      set("feature_vertices", static_cast<double>(out.feature_vertices));
+      stats->add("split", k);
+      stats->add("lattice_h", out.h * k);
+    }
+    return s;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   Status s = extract_once(tets, surface, p, out, stats);
   int corrections = 0;
   // h = (volume / N)^(1/3) fills the volume with N cells, but the padding adds a layer of hexes
   // over the core (bunny00 at 10,000: 11,681 hexes; the pillowing adds about another).  With a
   // count asked, the element size is corrected by (count / N)^(1/3) until the count is within
-  // tol_hexes of N, two corrections at most.  A correction that fails (a coarser core falling
+  // tol_hexes of N, count_corrections at most.  A correction that fails (a coarser core falling
   // apart: the knot at 10,500 asked) is tried once more at half its step, in the logarithm;
   // when that fails too, the last mesh that did not is kept.
   bool halved = false;
-  for (int k = 0; k < 2 && s && p.h == 0; ++k) {
+  for (int k = 0; k < p.count_corrections && s && p.h == 0; ++k) {
     const double ratio = static_cast<double>(out.mesh.H.rows()) / static_cast<double>(std::max<long long>(p.target_hexes, 1));
     if (std::abs(ratio - 1) <= p.tol_hexes) break;
     GridParams q = p;

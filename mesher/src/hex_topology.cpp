@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
+#include <utility>
 
 namespace hexmag {
 
@@ -126,6 +128,66 @@ std::array<int, 4> hex_face_edges(const HexTopology& t, int q) {
   int n = 0;
   for (int k = 0; k < 12; ++k)
     if (kHexEdgeFaces[k][0] == local || kHexEdgeFaces[k][1] == local) out[n++] = t.hex_edges[h][k];
+  return out;
+}
+
+HexSplit split_hexes(const HexMesh& coarse, int k) {
+  HexSplit out;
+  k = std::max(k, 1);
+  const Eigen::Index nv = coarse.V.rows(), nh = coarse.H.rows();
+  // A lattice point of a hex is named by the coarse vertices of nonzero trilinear weight with
+  // those weights times k^3 (integers): the same point of a shared face or edge gets the same
+  // name from either hex, whatever their local orientations.
+  using Name = std::vector<std::pair<int, int>>;
+  std::map<Name, int> made;
+  std::vector<Eigen::Vector3d> pts;
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    pts.push_back(coarse.V.row(v).transpose());
+    out.support.push_back({static_cast<int>(v)});
+  }
+  const int n = k + 1;
+  std::vector<int> lattice(static_cast<size_t>(n) * n * n);
+  out.mesh.H.resize(nh * k * k * k, 8);
+  Eigen::Index child = 0;
+  for (Eigen::Index e = 0; e < nh; ++e) {
+    for (int c = 0; c < n; ++c)
+      for (int b = 0; b < n; ++b)
+        for (int a = 0; a < n; ++a) {
+          Name name;
+          const int at[3] = {a, b, c};
+          for (int m = 0; m < 8; ++m) {
+            int w = 1;
+            for (int d = 0; d < 3; ++d) w *= kLatticeCorner[m][d] ? at[d] : k - at[d];
+            if (w > 0) name.emplace_back(coarse.H(e, m), w);
+          }
+          std::sort(name.begin(), name.end());
+          int& id = lattice[a + n * (b + n * c)];
+          if (name.size() == 1) {
+            id = name[0].first;
+            continue;
+          }
+          const auto [it, fresh] = made.try_emplace(name, static_cast<int>(pts.size()));
+          id = it->second;
+          if (!fresh) continue;
+          Eigen::Vector3d x = Eigen::Vector3d::Zero();
+          std::vector<int> from;
+          for (const auto& [v, w] : name) {
+            x += static_cast<double>(w) * coarse.V.row(v).transpose();
+            from.push_back(v);
+          }
+          pts.push_back(x / static_cast<double>(k * k * k));
+          out.support.push_back(std::move(from));
+        }
+    for (int c = 0; c < k; ++c)
+      for (int b = 0; b < k; ++b)
+        for (int a = 0; a < k; ++a, ++child)
+          for (int m = 0; m < 8; ++m) {
+            const int* o = kLatticeCorner[m];
+            out.mesh.H(child, m) = lattice[(a + o[0]) + n * ((b + o[1]) + n * (c + o[2]))];
+          }
+  }
+  out.mesh.V.resize(static_cast<Eigen::Index>(pts.size()), 3);
+  for (size_t i = 0; i < pts.size(); ++i) out.mesh.V.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
   return out;
 }
 

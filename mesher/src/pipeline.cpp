@@ -14,8 +14,9 @@ namespace hexmag {
 namespace {
 
 // The warning of a polycube that failed and gave way to the grid (`where`: on what, or empty).
-std::string polycube_fallback(const std::string& failure, const std::string& where) {
-  return "the polycube extractor failed (" + failure + "): the grid extractor runs instead" + (where.empty() ? "" : ", " + where);
+std::string polycube_fallback(const std::string& failure, const std::string& where, int split) {
+  return "the polycube extractor failed (" + failure + "): the grid extractor runs instead" +
+         (split > 1 ? ", its hexes split by " + std::to_string(split) : "") + (where.empty() ? "" : ", " + where);
 }
 
 // The grid's error after a polycube's failure names both (the stage table that holds the
@@ -23,6 +24,23 @@ std::string polycube_fallback(const std::string& failure, const std::string& whe
 Status after_polycube(const std::string& failure, const Status& s) {
   if (s || failure.empty()) return s;
   return Status::error("the polycube extractor failed (" + failure + "), then the grid extractor: " + s.message());
+}
+
+// The grid that follows a failed polycube, on out.vm: its hexes split by `split`
+// (PipelineParams::polycube_fallback_split), and made again unsplit when that fails (the
+// magnified knot's coarse lattice falls apart at 10,000 hexes).
+Status grid_after_polycube(const Segmentation& seg, PipelineParams pg, int split, PipelineResult& out,
+                           std::vector<StageStats>& st, const std::function<void(const char*)>& progress) {
+  pg.extractor = "grid";
+  pg.grid.split = split;
+  Status s = run_pipeline_on(seg, pg, out, &st, progress);
+  if (split == 1 || (s && out.optimized)) return s;
+  if (st.empty()) st.push_back(StageStats("extract grid"));
+  st.back().warn("the grid with its hexes split by " + std::to_string(split) + " failed (" +
+                 (s ? out.optimized.message() : s.message()) + "): the grid runs again unsplit");
+  pg.grid.split = 1;
+  out.optimized = Status{};
+  return run_pipeline_on(seg, pg, out, &st, progress);
 }
 
 }  // namespace
@@ -49,16 +67,15 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   if (st.empty()) st.push_back(StageStats("extract polycube"));
   char band[32];
   std::snprintf(band, sizeof band, "%g", p.surface.band);
-  st.back().warn(polycube_fallback(failure, std::string("on the magnification with band ") + band));
+  const int split = p.grid.split == 1 ? p.polycube_fallback_split : p.grid.split;
+  st.back().warn(polycube_fallback(failure, std::string("on the magnification with band ") + band, split));
   PolycubeExtraction failed = std::move(out.polycube);  // its labelling stays in the result
   out = PipelineResult{};
   // its stages are named apart from the polycube's magnification, which ran too
   const size_t first = st.size();
   if (!(s = magnify_volume(seg, p.surface, p.volume, out.vm, &st))) return s;
   for (size_t i = first; i < st.size(); ++i) st[i].name += std::string(" (band ") + band + ")";
-  PipelineParams pg = p;
-  pg.extractor = "grid";
-  s = run_pipeline_on(seg, pg, out, stages, progress);
+  s = grid_after_polycube(seg, p, split, out, st, progress);
   out.polycube = std::move(failed);
   out.polycube_failure = failure;
   return after_polycube(failure, s);
@@ -253,10 +270,13 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     }
     if (!s) return s;
     if (!p.polycube_falls_back) return Status::error("pipeline: the polycube extractor failed: " + out.polycube_failure);
-    st.back().warn(polycube_fallback(out.polycube_failure, ""));
+    const int split = p.grid.split == 1 ? p.polycube_fallback_split : p.grid.split;
+    st.back().warn(polycube_fallback(out.polycube_failure, "", split));
+    if (split != p.grid.split) return grid_after_polycube(seg, p, split, out, st, progress);
   }
   out.extractor = "grid";
   out.polycube_align = 0;
+  out.grid_split = p.grid.split;
   const size_t shifts = std::max<size_t>(p.grid_shifts.size(), 1);
   const size_t attempts = p.core_offsets.size() * shifts;
   // a valid mesh under grid_retry_below, kept while the next shifted lattice is tried

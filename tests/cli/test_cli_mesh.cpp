@@ -146,7 +146,9 @@ TEST(CliMesh, TheClosedCoresMeshIsKeptOnlyWhenItIsBetter) {
     const bool closed = j["core_fill"].get<double>() == 0.2;
     EXPECT_NEAR(avg, mean[closed ? 1 : 0], 1e-9) << "the report's core_fill names the mesh kept";
     EXPECT_GE(avg, mean[0]);
-    if (closed) EXPECT_GE(least[1], std::min(least[0], 0.3));
+    if (closed) {
+      EXPECT_GE(least[1], std::min(least[0], 0.3));
+    }
     RecordProperty("first_avg_sj", std::to_string(mean[0]));
     RecordProperty("closed_avg_sj", std::to_string(mean[1]));
   }
@@ -224,7 +226,8 @@ TEST(CliMesh, TheRemeshingWhereTheBoundaryMissesTheSurfaceIsKeptOnlyWhenCloser) 
   // A failed polycube (as in AFailedPolycubeFallsBackToTheGridAndSaysWhy) leaves the grid's
   // mesh, whose remeshing is kept as above; the report still says why the polycube failed (it
   // lost that when the remeshing was kept).
-  const nlohmann::json jp = mesh("bear_refine_pc", "--target-hex 7000 --extractor polycube --polycube-compactness 0");
+  const nlohmann::json jp =
+      mesh("bear_refine_pc", "--target-hex 7000 --extractor polycube --polycube-compactness 0 --polycube-fallback-split 1");
   EXPECT_EQ(jp["extractor"].get<std::string>(), "grid");
   EXPECT_EQ(jp["distance_refinement"]["kept"].get<int>(), 1);
   EXPECT_NEAR(jp["quality"]["hausdorff_mesh_to_ref_permille"].get<double>(), after, 1e-9) << "the grid's mesh";
@@ -492,7 +495,12 @@ TEST(CliMesh, AFailedPolycubeFallsBackToTheGridAndSaysWhy) {
   EXPECT_NE(j["polycube_failure"].get<std::string>().find("polycube deformation"), std::string::npos)
       << j["polycube_failure"].get<std::string>();
   EXPECT_TRUE(j["success"].get<bool>());
-  EXPECT_NE(c.out.find("the grid extractor runs instead"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("the grid extractor runs instead, its hexes split by 2"), std::string::npos) << c.out;
+  // At 3,000 hexes the split grid's lattice (375 cells asked) is too coarse for the bear: its
+  // core falls apart, and the grid runs again unsplit.
+  EXPECT_NE(c.out.find("the grid with its hexes split by 2 failed (grid extraction: at h = "), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("the grid runs again unsplit"), std::string::npos) << c.out;
+  EXPECT_EQ(j["grid_split"].get<int>(), 1);
   // The grid runs on its own magnification (band 1, not the polycube's 0.5), so the mesh is the
   // one `--extractor grid` gives.
   const std::string grid = test::tmp_path("bear_pc_grid.vtu");
@@ -518,4 +526,24 @@ TEST(CliMeshSlow, Bunny00ThroughThePolycubeWithoutMagnification) {
   const nlohmann::json j = mesh_report("bunny_pc", model("bunny00"), "--extractor polycube --roi none");
   expect_issue8_polycube_mesh(j, 100);
   EXPECT_EQ(j["polycube_align_rounds"].get<int>(), 6);
+}
+
+// Issue 8's elephant without magnification: its polycube keeps 262 tets inverted, and the grid
+// that runs instead splits its hexes by 2 (--polycube-fallback-split), so the mesh keeps a base
+// complex about 8 times simpler than the plain grid's (measured: 10,384 hexes, 0.445 / 0.902,
+// 1,260 components against the plain grid's 9,674; about 2 minutes).  The thin parts the
+// coarse lattice cannot hold are missing (the genus 0 against the input's 3).
+TEST(CliMeshSlow, TheElephantsFailedPolycubeGivesWayToASplitGridOfSimpleStructure) {
+  const nlohmann::json j = mesh_report("elephant_pc", model("elephant"), "--extractor polycube --roi none");
+  ASSERT_TRUE(j.contains("quality"));
+  EXPECT_EQ(j["extractor"].get<std::string>(), "grid");
+  EXPECT_NE(j["polycube_failure"].get<std::string>().find("polycube deformation"), std::string::npos);
+  EXPECT_EQ(j["grid_split"].get<int>(), 2);
+  EXPECT_TRUE(j["success"].get<bool>());
+  const auto& q = j["quality"];
+  EXPECT_EQ(q["inverted_count"].get<long long>(), 0);
+  EXPECT_GE(q["min_scaled_jacobian"].get<double>(), 0.2);
+  EXPECT_GE(q["avg_scaled_jacobian"].get<double>(), 0.85);
+  EXPECT_NEAR(q["hex_count"].get<double>(), 10000, 500);
+  EXPECT_LT(q["base_complex_components"].get<long long>(), 9674 / 5) << "issue 8: 5 times fewer than the grid's";
 }

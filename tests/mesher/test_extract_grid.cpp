@@ -131,6 +131,58 @@ TEST(ExtractGrid, AShiftedLatticeMovesTheCellsNotTheirSize) {
   EXPECT_NEAR(nearest, 0.5 * std::sqrt(3.0) * p.h, 1e-9);
 }
 
+// GridParams::split: the lattice twice as coarse, each hex split into 8.  The mesh is the coarse
+// one's split: its count times 8, its base complex, its new boundary vertices on the surface
+// flags, and the optimizer makes it valid.
+TEST(ExtractGrid, ASplitGridIsTheCoarseGridsMeshSplit) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.h = 0.4;
+  GridHexMesh coarse, split;
+  ASSERT_TRUE(extract_grid(t, s, p, coarse).ok());
+  p.h = 0.2;
+  p.split = 2;
+  StageStats st;
+  ASSERT_TRUE(extract_grid(t, s, p, split, &st).ok());
+  EXPECT_EQ(split.h, 0.2);
+  EXPECT_EQ(split.mesh.H.rows(), 8 * coarse.mesh.H.rows());
+  EXPECT_EQ(split.core_hexes, 8 * coarse.core_hexes);
+  EXPECT_EQ(split.padding_hexes, 8 * coarse.padding_hexes);
+  const HexTopology topo = hex_topology(split.mesh);
+  ASSERT_EQ(split.on_surface.size(), static_cast<size_t>(split.mesh.V.rows()));
+  for (Eigen::Index v = 0; v < split.mesh.V.rows(); ++v) EXPECT_EQ(split.on_surface[v], topo.vertex_on_boundary[v]) << v;
+  QualityReport qc, qs;
+  ASSERT_TRUE(quality_report(coarse.mesh, &s, QualityParams{}, qc).ok());
+  ASSERT_TRUE(quality_report(split.mesh, &s, QualityParams{}, qs).ok());
+  EXPECT_EQ(qs.base_complex_components, qc.base_complex_components);
+  EXPECT_GT(qc.base_complex_components, 10) << "the padding's singular edges cut the coarse mesh";
+  // the split spreads each padding hex's distortion over its children: measured 0.836 against
+  // the coarse mesh's 0.760
+  const OptimizeReport r = optimized(split, s), rc = optimized(coarse, s);
+  EXPECT_GT(r.avg_sj_after, rc.avg_sj_after + 0.05);
+  p.split = 9;
+  EXPECT_FALSE(extract_grid(t, s, p, split).ok());
+  RecordProperty("components", std::to_string(qs.base_complex_components));
+}
+
+// With a count asked, the split grid's count is near it too: the coarse lattice is asked for
+// the count over split^3.  On a sphere the coarse count moves by whole shells of cells (472 or
+// 568 of the 500 asked, from h = 0.2103 to 0.2144), so the tolerance cannot be met here.
+TEST(ExtractGrid, ASplitGridMeetsTheCountAsked) {
+  const TriMesh s = uv_sphere(1.0, 48);
+  TetMesh t;
+  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
+  GridParams p;
+  p.target_hexes = 4000;
+  p.split = 2;
+  GridHexMesh g;
+  ASSERT_TRUE(extract_grid(t, s, p, g).ok());
+  EXPECT_NEAR(static_cast<double>(g.mesh.H.rows()), 4000.0, 0.15 * 4000);
+  EXPECT_EQ(g.mesh.H.rows() % 8, 0);
+}
+
 TEST(ExtractGrid, TooLargeAnElementIsAnError) {
   const TriMesh s = uv_sphere(1.0, 16);
   TetMesh t;

@@ -208,6 +208,22 @@ TEST(QualityReport, BaseComplexOfSubdividedFans) {
   EXPECT_EQ(report(fan_prism(3, 2, 2)).singular_curves, 1 + 3 + 2 * 3);
 }
 
+// Splitting hexes makes no singular edge: the base complex of a split mesh is its coarse mesh's
+// (GridParams::split rests on this), while the singular edges are split with their hexes.
+TEST(QualityReport, SplittingKeepsTheBaseComplex) {
+  const HexMesh coarse = join(fan_prism(3, 1, 1), fan_prism(5, 1, 1));
+  const QualityReport c = report(coarse);
+  for (const int k : {2, 3}) {
+    const QualityReport f = report(split_hexes(coarse, k).mesh);
+    EXPECT_EQ(f.base_complex_components, c.base_complex_components) << "k = " << k;
+    EXPECT_EQ(f.singular_edges_interior, k * c.singular_edges_interior) << "k = " << k;
+    EXPECT_EQ(f.interior_valence.at(3), k);
+    EXPECT_EQ(f.interior_valence.at(5), k);
+    EXPECT_EQ(f.hex_count, k * k * k * c.hex_count);
+    EXPECT_EQ(f.inverted_count, 0);
+  }
+}
+
 TEST(QualityReport, LShapeHasThreeBlocks) {
   // 2 x 2 blocks of 2^3 hexes with one block removed: the concave edge (boundary valence 3) starts
   // two sheets that cut the L into three boxes.

@@ -10,6 +10,7 @@
 
 #include "hexmag/status.h"
 #include "hexmag/features.h"
+#include "hexmag/hex_topology.h"
 #include "hexmag/types.h"
 
 namespace hexmag {
@@ -18,6 +19,7 @@ struct GridParams {
   double h = 0;               ///< element size (0: from target_hexes)
   long long target_hexes = 10000;  ///< element count aimed at when h = 0 (core and padding)
   double tol_hexes = 0.05;          ///< with h = 0, the count is corrected to within this fraction of it
+  int count_corrections = 2;        ///< of the element size, at most, towards the count asked
   /// With h = 0, the element size of the first extraction, which the count then corrects (0:
   /// (volume / target_hexes)^(1/3)); a mesh made again in another way starts from the first's.
   double h_start = 0;
@@ -43,6 +45,11 @@ struct GridParams {
   /// on the knot at 10,000 hexes those padding hexes average 0.64 against 0.87 for the padding
   /// on flat core (see bench/README.md, session 30).
   double fill_outside = -1;
+  /// Each hex of the extracted mesh split into split^3 (split_hexes): the lattice is split times
+  /// coarser and the count asked split^3 times smaller, so the mesh has about the same element
+  /// size and count with the base complex of the coarse mesh.  h, h_start and target_hexes stay
+  /// those of the split mesh.  1: no split.
+  int split = 1;
 };
 
 struct GridHexMesh {
@@ -57,7 +64,7 @@ struct GridHexMesh {
   /// With the pillowing (GridParams::pillow_patches): the surface's patches and each boundary
   /// vertex's, for the optimizer's projections.  Empty otherwise.
   SurfaceLabels labels;
-  double h = 0;
+  double h = 0;  ///< the element size: the lattice's spacing over GridParams::split
   long long feature_vertices = 0;  ///< outer vertices put on creases and corners
   long long pillow_hexes = 0;      ///< hexes the pillowing by patch added
   long long relabelled_quads = 0;  ///< boundary quads relabelled to make the patch regions manifold
@@ -67,10 +74,6 @@ struct GridHexMesh {
   long long filled_cells = 0;    ///< cells the closing of concave steps (fill_outside) added
   long long pulled_in = 0;       ///< core boundary vertices then pulled in to core_offset
 };
-
-/// Corner c (VTK order) of lattice cell (i, j, k) as offsets from (i, j, k).
-inline constexpr int kLatticeCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
-                                             {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
 
 /// A hex mesh of these points and hexes (VTK order).
 HexMesh to_hex_mesh(const std::vector<Eigen::Vector3d>& points, const std::vector<std::array<int, 8>>& hexes);

@@ -20,6 +20,10 @@ extern const std::array<std::array<int, 2>, 12> kHexEdgeFaces;
 /// For each corner, its three neighbours in right-handed order (det > 0 for a valid element).
 extern const std::array<std::array<int, 3>, 8> kHexCornerNeighbors;
 
+/// Corner c (VTK order) of lattice cell (i, j, k) as offsets from (i, j, k).
+inline constexpr int kLatticeCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                             {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+
 /// Unique faces and edges of a hex mesh.
 struct HexTopology {
   /// #Q x 4 vertex indices of each unique face, oriented outward from face_hex[q][0].
@@ -62,6 +66,19 @@ long long remove_unreferenced_vertices(HexMesh& mesh);
 /// @param[in] mesh  #V x 3 positions, #H x 8 hexes in VTK order; every index in [0, #V)
 /// @return the topology; O(#H log #H)
 HexTopology hex_topology(const HexMesh& mesh);
+
+/// A hex mesh with each hex split into k x k x k by its trilinear map: the split of a coarse
+/// mesh carries its base complex over (no new singular edge), at k times its element count per
+/// direction.  The new vertices on a face or an edge shared by two hexes are shared too.
+struct HexSplit {
+  HexMesh mesh;  ///< the coarse mesh's vertices first, at their indices; hex e's children at k^3 e ..
+  /// #V of mesh: the coarse vertices the vertex is interpolated from, sorted: one (a coarse
+  /// vertex), two (inside a coarse edge), four (inside a face) or eight (inside a hex)
+  std::vector<std::vector<int>> support;
+};
+
+/// Split every hex of `coarse` into k^3 (k >= 1), children in the order x fastest, then y, z.
+HexSplit split_hexes(const HexMesh& coarse, int k);
 
 /// The structured mesh of nx x ny x nz hexes (VTK order) filling the box [0, sx] x [0, sy] x
 /// [0, sz]; vertex (i, j, k) is number i + (nx + 1) (j + (ny + 1) k), at (sx i / nx, sy j / ny,

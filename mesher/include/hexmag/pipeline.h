@@ -66,6 +66,11 @@ struct PipelineParams {
   /// band had no tusk: its first two lattices kept 117 and 88 hexes inverted, the third, with
   /// the thicker padding, has no core there).  Off, run_pipeline_on returns the failure.
   bool polycube_falls_back = true;
+  /// The grid that runs when the polycube fails splits its hexes (GridParams::split) by this,
+  /// when grid.split is 1: the polycube was asked for its simple structure, and the split grid
+  /// keeps about the count with about split^3 times fewer base-complex components (the elephant,
+  /// whose polycube fails: see bench/README.md, session 32).  1: the plain grid.
+  int polycube_fallback_split = 2;
   /// A second polycube when the first, made without alignment (polycube.align.rounds 0), gives
   /// a valid mesh whose least scaled Jacobian is under polycube_retry_below: the volume is first
   /// turned towards the axes for polycube_retry_align rounds (align_to_axes), and the mesh with
@@ -97,6 +102,7 @@ struct PipelineResult {
   double core_offset = 0;    ///< the one that was kept (grid extractor)
   double grid_shift = 0;     ///< the lattice shift that was kept (grid extractor)
   double core_fill = -1;     ///< the GridParams::fill_outside that was kept (grid extractor)
+  int grid_split = 1;        ///< the GridParams::split of the grid's mesh (grid extractor)
   std::string extractor;     ///< the extractor whose mesh this is: "grid" or "polycube"
   /// Why the polycube extractor was not kept, when it was asked for ("" otherwise).
   std::string polycube_failure;
