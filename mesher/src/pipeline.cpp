@@ -33,8 +33,13 @@ Status grid_after_polycube(const Segmentation& seg, PipelineParams pg, int split
                            std::vector<StageStats>& st, const std::function<void(const char*)>& progress) {
   pg.extractor = "grid";
   pg.grid.split = split;
+  if (split == 1) return run_pipeline_on(seg, pg, out, &st, progress);
+  // the split grid's own error, not wrapped in the polycube's (the unsplit grid's error is)
+  const std::string failure = std::move(out.polycube_failure);
+  out.polycube_failure.clear();
   Status s = run_pipeline_on(seg, pg, out, &st, progress);
-  if (split == 1 || (s && out.optimized)) return s;
+  out.polycube_failure = failure;
+  if (s && out.optimized) return s;
   if (st.empty()) st.push_back(StageStats("extract grid"));
   st.back().warn("the grid with its hexes split by " + std::to_string(split) + " failed (" +
                  (s ? out.optimized.message() : s.message()) + "): the grid runs again unsplit");
