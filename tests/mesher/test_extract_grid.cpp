@@ -133,7 +133,7 @@ TEST(ExtractGrid, AShiftedLatticeMovesTheCellsNotTheirSize) {
 
 // GridParams::split: the lattice twice as coarse, each hex split into 8.  The mesh is the coarse
 // one's split: its count times 8, its base complex, its new boundary vertices on the surface
-// flags, and the optimizer makes it valid.
+// flags, and the optimizer makes it valid; with a count asked, the count is near it.
 TEST(ExtractGrid, ASplitGridIsTheCoarseGridsMeshSplit) {
   const TriMesh s = uv_sphere(1.0, 48);
   TetMesh t;
@@ -162,25 +162,18 @@ TEST(ExtractGrid, ASplitGridIsTheCoarseGridsMeshSplit) {
   // the coarse mesh's 0.760
   const OptimizeReport r = optimized(split, s), rc = optimized(coarse, s);
   EXPECT_GT(r.avg_sj_after, rc.avg_sj_after + 0.05);
+  // With a count asked, the coarse lattice is asked for the count over 8.  On a sphere its count
+  // moves by whole shells of cells (472 or 568 of the 500 asked, from h = 0.2103 to 0.2144), so
+  // the 5% tolerance cannot be met here.
+  p.h = 0;
+  p.target_hexes = 4000;
+  GridHexMesh counted;
+  ASSERT_TRUE(extract_grid(t, s, p, counted).ok());
+  EXPECT_NEAR(static_cast<double>(counted.mesh.H.rows()), 4000.0, 0.15 * 4000);
+  EXPECT_EQ(counted.mesh.H.rows() % 8, 0);
   p.split = 9;
   EXPECT_FALSE(extract_grid(t, s, p, split).ok());
   RecordProperty("components", std::to_string(qs.base_complex_components));
-}
-
-// With a count asked, the split grid's count is near it too: the coarse lattice is asked for
-// the count over split^3.  On a sphere the coarse count moves by whole shells of cells (472 or
-// 568 of the 500 asked, from h = 0.2103 to 0.2144), so the tolerance cannot be met here.
-TEST(ExtractGrid, ASplitGridMeetsTheCountAsked) {
-  const TriMesh s = uv_sphere(1.0, 48);
-  TetMesh t;
-  ASSERT_TRUE(tetrahedralize(s, TetParams{}, t).ok());
-  GridParams p;
-  p.target_hexes = 4000;
-  p.split = 2;
-  GridHexMesh g;
-  ASSERT_TRUE(extract_grid(t, s, p, g).ok());
-  EXPECT_NEAR(static_cast<double>(g.mesh.H.rows()), 4000.0, 0.15 * 4000);
-  EXPECT_EQ(g.mesh.H.rows() % 8, 0);
 }
 
 TEST(ExtractGrid, TooLargeAnElementIsAnError) {
