@@ -26,6 +26,10 @@ Status after_polycube(const std::string& failure, const Status& s) {
   return Status::error("the polycube extractor failed (" + failure + "), then the grid extractor: " + s.message());
 }
 
+// The split of the grid that follows a failed polycube: the one asked for, or by default
+// PipelineParams::polycube_fallback_split.
+int fallback_split(const PipelineParams& p) { return p.grid.split == 1 ? p.polycube_fallback_split : p.grid.split; }
+
 // The grid that follows a failed polycube, on out.vm: its hexes split by `split`
 // (PipelineParams::polycube_fallback_split), and made again unsplit when that fails (the
 // magnified knot's coarse lattice falls apart at 10,000 hexes).
@@ -72,7 +76,7 @@ Status run_pipeline(const Segmentation& seg, const PipelineParams& p, PipelineRe
   if (st.empty()) st.push_back(StageStats("extract polycube"));
   char band[32];
   std::snprintf(band, sizeof band, "%g", p.surface.band);
-  const int split = p.grid.split == 1 ? p.polycube_fallback_split : p.grid.split;
+  const int split = fallback_split(p);
   st.back().warn(polycube_fallback(failure, std::string("on the magnification with band ") + band, split));
   PolycubeExtraction failed = std::move(out.polycube);  // its labelling stays in the result
   out = PipelineResult{};
@@ -275,7 +279,7 @@ Status run_pipeline_on(const Segmentation& seg, const PipelineParams& p, Pipelin
     }
     if (!s) return s;
     if (!p.polycube_falls_back) return Status::error("pipeline: the polycube extractor failed: " + out.polycube_failure);
-    const int split = p.grid.split == 1 ? p.polycube_fallback_split : p.grid.split;
+    const int split = fallback_split(p);
     st.back().warn(polycube_fallback(out.polycube_failure, "", split));
     if (split != p.grid.split) return grid_after_polycube(seg, p, split, out, st, progress);
   }
